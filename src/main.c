@@ -96,7 +96,8 @@ static const char *USAGE_RUN =
     "  --cl-device D           OpenCL device: index or name part (env CVT_CL_DEVICE)\n"
     "  -o OUT                  .xy generators, .msh (Gmsh 4.1, nodes and triangles),\n"
     "                          .vtk mesh, .cells\n"
-    "  --svg PIC               picture of the final cells, coloured by cell mass / mean\n"
+    "  --svg PIC               picture of the final cells, coloured by cell area\n"
+    "                          relative to its target (h^2 at the generator, scaled)\n"
     "  --svg-initial PIC       picture of the initial cells\n"
     "  --log LOG.csv           one row per iteration: energy, move, seconds per phase\n"
     "  --quiet                 no progress line and no summary\n";
@@ -380,6 +381,7 @@ static double *area_values(const cvt_cells *c, const double *xy, size_t n,
 {
     double *v = malloc((n + 1) * sizeof *v), *h = malloc((n + 1) * sizeof *h);
     double *px = malloc((n + 1) * sizeof *px), *py = malloc((n + 1) * sizeof *py);
+    if (!v || !h || !px || !py) die(2, "out of memory drawing %zu cells", n);
     for (size_t i = 0; i < n; i++) px[i] = xy[2 * i], py[i] = xy[2 * i + 1];
     for (size_t i = 0; i < n; i += CVT_DENSITY_BLOCK) {
         size_t m = n - i < CVT_DENSITY_BLOCK ? n - i : CVT_DENSITY_BLOCK;
