@@ -3,13 +3,13 @@
  * quadrature points; the sums are arranged for fewer operations, so results
  * agree to rounding, about 1e-15 relative, not bit for bit).
  *
- * One work-item takes a block of CVT_CL_W cells (lane j: cell
- * lane_cell[CVT_CL_W * b + j]) and walks their fan triangles
- * (g, v_k, v_k+1) in step, with vertices taken relative to the generator.
- * A lane whose cell has fewer vertices than the block's largest repeats its
- * first vertex, so its extra triangles have zero area and add +0.0: the sums
- * are those of the serial loop.  The host orders cells by vertex count, so
- * this padding is rare.  Explicit vectors matter: PoCL does not vectorise a
+ * A block of CVT_CL_W cells (lane j: cell cell[j]) walks its cells' fan
+ * triangles (g, v_k, v_k+1) in step, with vertices taken relative to the
+ * generator.  A lane whose cell has fewer vertices than the block's largest
+ * integrates the triangle (0, 0, 0) on its extra steps, which adds +-0
+ * exactly: the sums are those of the cell alone.  Each
+ * work-item orders its cells by vertex count first, so this padding is
+ * rare.  Explicit vectors matter: PoCL does not vectorise a
  * one-cell-per-work-item kernel (docs: POCL.md).
  *
  * Quadrature: CVT_Q_N points with barycentric weights cvt_q1, cvt_q2 on
@@ -129,31 +129,24 @@ typedef uint4 uintv;
 #error "CVT_CL_W must be 4 or 8"
 #endif
 
-__kernel void cvt_moments(__global const uint *start,
-                          __global const double *vx,
-                          __global const double *vy,
-                          __global const double *gen,
-                          __global const uint *lane_cell,
-                          __global double *mass, __global double *mx,
-                          __global double *my, __global double *e2,
-                          __global double *einf, __global uint *bad_cell,
-                          uint n_blocks, int want_linf)
+/* The cells of one block: lane j integrates cell cell[j] (CVT_CL_NO_CELL
+ * for a padding lane, which borrows lane 0's generator so that every value
+ * stays finite; lane 0 always holds a cell). */
+static void block_moments(__global const uint *start, __global const double *vx,
+                          __global const double *vy, __global const double *gen,
+                          const uint *cell, __global double *mass,
+                          __global double *mx, __global double *my,
+                          __global double *e2, __global double *einf,
+                          __global uint *bad_cell, int want_linf)
 {
-    uint b = (uint)get_global_id(0);
-    if (b >= n_blocks) return;
-
-    /* Lane 0 of every block holds a cell (the host packs blocks densely);
-     * padding lanes borrow its generator so that every value stays finite.
-     * An empty cell reads vertex 0, masked. */
-    uint cell[CVT_CL_W], firsts[CVT_CL_W], counts[CVT_CL_W];
+    uint firsts[CVT_CL_W], counts[CVT_CL_W];
     double gxs[CVT_CL_W], gys[CVT_CL_W];
-    uint c0 = lane_cell[CVT_CL_W * b], maxv = 0;
+    uint c0 = cell[0], maxv = 0;
     for (int j = 0; j < CVT_CL_W; j++) {
-        uint c = lane_cell[CVT_CL_W * b + j];
+        uint c = cell[j];
         uint cc = c == CVT_CL_NO_CELL ? c0 : c;
         uint s = start[cc];
         uint n = c == CVT_CL_NO_CELL ? 0u : start[cc + 1] - s;
-        cell[j] = c;
         firsts[j] = n ? s : 0u; /* an empty cell's s may be one past the end */
         counts[j] = n;
         gxs[j] = gen[2 * cc];
@@ -173,8 +166,14 @@ __kernel void cvt_moments(__global const uint *start,
     for (uint k = 0; k < maxv; k++) {
         uintv nx = (uintv)(k + 1);
         uintv idx = first + select((uintv)0, nx, nx < count);
-        realv bx = select((realv)0.0, GATHER(vx, idx) - gx, live);
-        realv by = select((realv)0.0, GATHER(vy, idx) - gy, live);
+        /* past its last triangle a lane integrates (0, 0, 0): area +-0
+         * exactly, so padding leaves every sum's bits as they are */
+        maskv on = CVT_CAT(convert_long, CVT_CL_W)((uintv)k < count);
+        on = on != (maskv)0;
+        ax = select((realv)0.0, ax, on);
+        ay = select((realv)0.0, ay, on);
+        realv bx = select((realv)0.0, GATHER(vx, idx) - gx, on);
+        realv by = select((realv)0.0, GATHER(vy, idx) - gy, on);
         fan_l2(gx, gy, ax, ay, bx, by, &m, &sx, &sy, &s2, &rmin);
         if (want_linf) fan_linf(gx, gy, ax, ay, bx, by, &sinf, &rmin);
         ax = bx;
@@ -207,4 +206,53 @@ __kernel void cvt_moments(__global const uint *start,
         for (int j = 0; j < CVT_CL_W; j++)
             if (bl[j]) atomic_min(bad_cell, cell[j]);
     }
+}
+
+/* One work-item takes the CVT_CL_GROUP consecutive cells from
+ * CVT_CL_GROUP * id (fewer at the end), orders them by vertex count (a
+ * stable counting sort, counts of CVT_CL_KEYS - 1 and more sharing the last
+ * key) when `sort` is set, and integrates them in blocks of CVT_CL_W lanes
+ * in that order, so that the lanes of a block mostly have as many fan
+ * triangles.  The order never changes a cell's sums, only the padding;
+ * being a function of the cells alone, it is also the same on any number
+ * of compute units. */
+__kernel void cvt_moments(__global const uint *start,
+                          __global const double *vx,
+                          __global const double *vy,
+                          __global const double *gen,
+                          __global double *mass, __global double *mx,
+                          __global double *my, __global double *e2,
+                          __global double *einf, __global uint *bad_cell,
+                          uint n_cells, int want_linf, int sort)
+{
+    uint base = (uint)get_global_id(0) * CVT_CL_GROUP;
+    if (base >= n_cells) return;
+    uint len = min((uint)CVT_CL_GROUP, n_cells - base);
+    uint order[CVT_CL_GROUP + CVT_CL_W];
+    if (sort) {
+        uchar key[CVT_CL_GROUP];
+        uint pos[CVT_CL_KEYS];
+        for (int k = 0; k < CVT_CL_KEYS; k++) pos[k] = 0;
+        uint kmax = 0;
+        for (uint i = 0; i < len; i++) {
+            uint n = start[base + i + 1] - start[base + i];
+            uint k = min(n, (uint)CVT_CL_KEYS - 1);
+            key[i] = (uchar)k;
+            pos[k]++;
+            kmax = max(kmax, k);
+        }
+        uint sum = 0;
+        for (uint k = 0; k <= kmax; k++) {
+            uint h = pos[k];
+            pos[k] = sum;
+            sum += h;
+        }
+        for (uint i = 0; i < len; i++) order[pos[key[i]]++] = base + i;
+    } else {
+        for (uint i = 0; i < len; i++) order[i] = base + i;
+    }
+    for (uint i = len; i < len + CVT_CL_W; i++) order[i] = CVT_CL_NO_CELL;
+    for (uint b = 0; b < len; b += CVT_CL_W)
+        block_moments(start, vx, vy, gen, order + b, mass, mx, my, e2, einf,
+                      bad_cell, want_linf);
 }

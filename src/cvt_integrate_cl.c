@@ -5,13 +5,14 @@
  * Buffers that wrap the caller's arrays are kept between calls and made
  * again only when a pointer changes or a size outgrows them.
  */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* sched_getaffinity */
 #define CL_TARGET_OPENCL_VERSION 120
 #include "cvt_integrate_cl.h"
 
 #include <CL/cl.h>
 #include <ctype.h>
 #include <errno.h>
+#include <sched.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -34,8 +35,7 @@ typedef struct hbuf {
     cl_mem m;
 } hbuf;
 
-enum { B_START, B_VX, B_VY, B_GEN, B_LANES, B_MASS, B_MX, B_MY, B_E2, B_EINF,
-       N_BUF };
+enum { B_START, B_VX, B_VY, B_GEN, B_MASS, B_MX, B_MY, B_E2, B_EINF, N_BUF };
 
 struct cvt_cl_ctx {
     const cvt_allocator *alloc;
@@ -56,10 +56,8 @@ struct cvt_cl_ctx {
     char *rho_src;        /* owned copy of the density's OpenCL source */
     char *rho_text;       /* owned copy of the expression (for messages) */
     hbuf buf[N_BUF];
-    cvt_idx *lanes;       /* lane_cell, n_blocks * w */
-    size_t cap_lanes;
-    size_t *hist;         /* vertex-count histogram for the block order */
-    size_t cap_hist;
+    cl_uint bad_init;     /* CVT_CL_NO_CELL, the source of bad's reset */
+    cl_uint bad_value;    /* read back after the kernel */
     double dummy;         /* einf when it is not wanted */
     cvt_cl_timing timing;
     char name[320];
@@ -151,6 +149,19 @@ static int writable_dir(const char *dir)
     return access(tmp, W_OK | X_OK) == 0;
 }
 
+/* Whether this process may run on every online CPU, numbered 0.. */
+static int all_cpus_allowed(void)
+{
+    cpu_set_t set;
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    CPU_ZERO(&set);
+    if (n <= 0 || n > CPU_SETSIZE || sched_getaffinity(0, sizeof set, &set))
+        return 0;
+    for (long i = 0; i < n; i++)
+        if (!CPU_ISSET((int)i, &set)) return 0;
+    return 1;
+}
+
 cvt_status cvt_cl_env_prepare(int n_units, char *why, size_t why_len)
 {
     if (why && why_len) why[0] = 0;
@@ -159,6 +170,15 @@ cvt_status cvt_cl_env_prepare(int n_units, char *why, size_t why_len)
         snprintf(v, sizeof v, "%d", n_units);
         setenv("POCL_MAX_PTHREAD_COUNT", v, 0);
     }
+    /* PoCL's worker threads sleep between launches.  The host thread,
+     * still running on one CPU when it starts a launch, wakes them all onto
+     * the other, idle one, and Linux moves one back only at a later load
+     * balance, 4-10 ms on: a launch of 10 ms ran on one CPU for most of its
+     * time (bench_scaling, 1e5 cells; a perf trace of sched_switch shows
+     * it).  Worker i pinned to CPU i (PoCL's POCL_AFFINITY) cannot be
+     * stacked like that.  Only when the process may use every CPU, and a
+     * user's own setting wins. */
+    if (all_cpus_allowed()) setenv("POCL_AFFINITY", "1", 0);
     if (getenv("POCL_CACHE_DIR")) return CVT_OK;
     const char *xdg = getenv("XDG_CACHE_HOME"), *home = getenv("HOME");
     const char *tmpd = getenv("TMPDIR");
@@ -414,8 +434,10 @@ static cvt_status try_build(cvt_cl_ctx *c, const char *rule, int scalar_rho,
                           cvt_src_cvt_moments_cl};
     char opts[512];
     snprintf(opts, sizeof opts,
-             "-cl-std=CL1.2 -w -DCVT_CL_W=%d -DCVT_CL_NO_CELL=%uu%s", c->w,
-             (unsigned)CVT_CL_NO_CELL, scalar_rho ? " -DCVT_RHO_SCALAR" : "");
+             "-cl-std=CL1.2 -w -DCVT_CL_W=%d -DCVT_CL_NO_CELL=%uu "
+             "-DCVT_CL_GROUP=%d -DCVT_CL_KEYS=%d%s", c->w,
+             (unsigned)CVT_CL_NO_CELL, CVT_CL_GROUP, CVT_CL_KEYS,
+             scalar_rho ? " -DCVT_RHO_SCALAR" : "");
     CL_MAKE(c, c->program, clCreateProgramWithSource, c->context, 4, src,
             NULL);
     *build_err = clBuildProgram(c->program, 1, &dev, opts, NULL, NULL);
@@ -591,8 +613,6 @@ void cvt_cl_delete(cvt_cl_ctx *c)
     if (c->queue) clReleaseCommandQueue(c->queue);
     if (c->context) clReleaseContext(c->context);
     if (c->sub) clReleaseDevice(c->sub);
-    cvt_free(c->alloc, c->lanes);
-    cvt_free(c->alloc, c->hist);
     cvt_free(c->alloc, c->rho_src);
     cvt_free(c->alloc, c->rho_text);
     cvt_free(c->alloc, c);
@@ -624,62 +644,20 @@ static cvt_status wrap(cvt_cl_ctx *c, int which, const void *p, size_t need,
     return CVT_OK;
 }
 
-/* Map and unmap [0, bytes): on a zero-copy device this costs nothing, on
- * another it moves the data, and either way it is what the OpenCL memory
- * model asks for around host access to a USE_HOST_PTR buffer. */
+/* Enqueues a map and an unmap of [0, bytes): on a zero-copy device this
+ * costs nothing, on another it moves the data, and either way it is what
+ * the OpenCL memory model asks for around host access to a USE_HOST_PTR
+ * buffer.  Not blocking: the in-order queue runs it before what follows,
+ * and the caller waits once for the lot (every blocking call is a round
+ * trip to PoCL's worker threads). */
 static cvt_status sync_buf(cvt_cl_ctx *c, int which, size_t bytes,
                            cl_map_flags flags)
 {
     void *p;
-    CL_MAKE(c, p, clEnqueueMapBuffer, c->queue, c->buf[which].m, CL_TRUE,
+    CL_MAKE(c, p, clEnqueueMapBuffer, c->queue, c->buf[which].m, CL_FALSE,
             flags, 0, bytes, 0, NULL, NULL);
     CL_CALL(c, clEnqueueUnmapMemObject, c->queue, c->buf[which].m, p, 0, NULL,
             NULL);
-    return CVT_OK;
-}
-
-/* Cells sorted by vertex count within windows of this many consecutive
- * cells (a multiple of 8 lanes).  A sort over all cells scatters each
- * block's lanes across the vertex arrays: at 1e6 cells its cache misses
- * cost more than the padding it saves (kernel 188 ms against 169 ms in
- * cell order, 1 unit, AVX2).  Windows keep the reads local and still take
- * out most of the padding. */
-enum { ORDER_WINDOW = 256 };
-
-/* lane_cell: cells in blocks of c->w, ordered by vertex count inside each
- * window of ORDER_WINDOW cells (stable counting sort) so that the lanes of
- * a block mostly have as many fan triangles; the last block is padded
- * with CVT_CL_NO_CELL. */
-static cvt_status order_lanes(cvt_cl_ctx *c, const cvt_cells *cells,
-                              size_t n_blocks)
-{
-    size_t n = cells->n, nl = n_blocks * (size_t)c->w;
-    CVT_TRY(CVT_GROW(c->alloc, c->lanes, c->cap_lanes, nl));
-    const cvt_idx *st = cells->start;
-    if (!c->order_by_count) {
-        for (size_t i = 0; i < n; i++) c->lanes[i] = (cvt_idx)i;
-    } else {
-        size_t maxv = 0;
-        for (size_t i = 0; i < n; i++) {
-            size_t k = st[i + 1] - st[i];
-            if (k > maxv) maxv = k;
-        }
-        CVT_TRY(CVT_GROW(c->alloc, c->hist, c->cap_hist, maxv + 1));
-        for (size_t w0 = 0; w0 < n; w0 += ORDER_WINDOW) {
-            size_t w1 = w0 + ORDER_WINDOW < n ? w0 + ORDER_WINDOW : n;
-            memset(c->hist, 0, (maxv + 1) * sizeof *c->hist);
-            for (size_t i = w0; i < w1; i++) c->hist[st[i + 1] - st[i]]++;
-            size_t sum = w0;
-            for (size_t k = 0; k <= maxv; k++) {
-                size_t h = c->hist[k];
-                c->hist[k] = sum;
-                sum += h;
-            }
-            for (size_t i = w0; i < w1; i++)
-                c->lanes[c->hist[st[i + 1] - st[i]]++] = (cvt_idx)i;
-        }
-    }
-    for (size_t i = n; i < nl; i++) c->lanes[i] = CVT_CL_NO_CELL;
     return CVT_OK;
 }
 
@@ -714,8 +692,6 @@ cvt_status cvt_cl_integrate(cvt_cl_ctx *c, const cvt_cells *cells,
     }
 
     double t0 = cvt_now();
-    size_t w = (size_t)c->w, n_blocks = (n + w - 1) / w;
-    CVT_TRY(order_lanes(c, cells, n_blocks));
     const cl_mem_flags RO = CL_MEM_READ_ONLY, WO = CL_MEM_WRITE_ONLY;
     size_t vcap = cells->cap_v >= nv ? cells->cap_v : nv;
     size_t ocap = out->cap >= n ? out->cap : n;
@@ -725,8 +701,6 @@ cvt_status cvt_cl_integrate(cvt_cl_ctx *c, const cvt_cells *cells,
     CVT_TRY(wrap(c, B_VY, cells->vy, nv * sizeof(double),
                  vcap * sizeof(double), RO));
     CVT_TRY(wrap(c, B_GEN, gen_xy, 2 * n * sizeof(double), 0, RO));
-    CVT_TRY(wrap(c, B_LANES, c->lanes, n_blocks * w * sizeof(cvt_idx),
-                 c->cap_lanes * sizeof(cvt_idx), RO));
     double *const outs[5] = {out->mass, out->mx, out->my, out->e2,
                              want_linf ? out->einf : &c->dummy};
     for (int i = 0; i < 5; i++)
@@ -734,28 +708,29 @@ cvt_status cvt_cl_integrate(cvt_cl_ctx *c, const cvt_cells *cells,
                      (i < 4 || want_linf ? n : 1) * sizeof(double),
                      (i < 4 || want_linf ? ocap : 1) * sizeof(double), WO));
     /* The host wrote the inputs since the last call. */
-    size_t in_bytes[5] = {(n + 1) * sizeof(cvt_idx), nv * sizeof(double),
-                          nv * sizeof(double), 2 * n * sizeof(double),
-                          n_blocks * w * sizeof(cvt_idx)};
-    for (int i = 0; i < 5; i++)
+    size_t in_bytes[4] = {(n + 1) * sizeof(cvt_idx), nv * sizeof(double),
+                          nv * sizeof(double), 2 * n * sizeof(double)};
+    for (int i = 0; i < 4; i++)
         CVT_TRY(sync_buf(c, B_START + i, in_bytes[i], CL_MAP_WRITE));
-    cl_uint none = CVT_CL_NO_CELL;
-    CL_CALL(c, clEnqueueWriteBuffer, c->queue, c->bad, CL_TRUE, 0, sizeof none,
-            &none, 0, NULL, NULL);
+    c->bad_init = CVT_CL_NO_CELL;
+    CL_CALL(c, clEnqueueWriteBuffer, c->queue, c->bad, CL_FALSE, 0,
+            sizeof c->bad_init, &c->bad_init, 0, NULL, NULL);
 
-    for (int i = 0; i < 10; i++)
+    for (int i = 0; i < 9; i++)
         CL_CALL(c, clSetKernelArg, c->kernel, (cl_uint)(CVT_CL_ARG_START + i),
                 sizeof(cl_mem), &c->buf[B_START + i].m);
-    cl_uint nb = (cl_uint)n_blocks;
-    cl_int linf = want_linf ? 1 : 0;
+    cl_uint nc = (cl_uint)n;
+    cl_int linf = want_linf ? 1 : 0, sort = c->order_by_count ? 1 : 0;
     CL_CALL(c, clSetKernelArg, c->kernel, CVT_CL_ARG_BAD, sizeof(cl_mem),
             &c->bad);
-    CL_CALL(c, clSetKernelArg, c->kernel, CVT_CL_ARG_NBLOCKS, sizeof nb, &nb);
+    CL_CALL(c, clSetKernelArg, c->kernel, CVT_CL_ARG_NCELLS, sizeof nc, &nc);
     CL_CALL(c, clSetKernelArg, c->kernel, CVT_CL_ARG_LINF, sizeof linf, &linf);
+    CL_CALL(c, clSetKernelArg, c->kernel, CVT_CL_ARG_SORT, sizeof sort, &sort);
     double t1 = cvt_now();
 
+    size_t items = (n + CVT_CL_GROUP - 1) / CVT_CL_GROUP;
     size_t local = CVT_CL_LOCAL;
-    size_t global = (n_blocks + local - 1) / local * local;
+    size_t global = (items + local - 1) / local * local;
     CL_CALL(c, clEnqueueNDRangeKernel, c->queue, c->kernel, 1, NULL, &global,
             &local, 0, NULL, NULL);
     CL_CALL(c, clFinish, c->queue);
@@ -763,9 +738,10 @@ cvt_status cvt_cl_integrate(cvt_cl_ctx *c, const cvt_cells *cells,
 
     for (int i = 0; i < (want_linf ? 5 : 4); i++)
         CVT_TRY(sync_buf(c, B_MASS + i, n * sizeof(double), CL_MAP_READ));
-    cl_uint bad = CVT_CL_NO_CELL;
-    CL_CALL(c, clEnqueueReadBuffer, c->queue, c->bad, CL_TRUE, 0, sizeof bad,
-            &bad, 0, NULL, NULL);
+    c->bad_value = CVT_CL_NO_CELL;
+    CL_CALL(c, clEnqueueReadBuffer, c->queue, c->bad, CL_TRUE, 0,
+            sizeof c->bad_value, &c->bad_value, 0, NULL, NULL);
+    cl_uint bad = c->bad_value;
     double t3 = cvt_now();
     c->timing.upload = t1 - t0;
     c->timing.kernel = t2 - t1;

@@ -10,15 +10,21 @@
  * one work-item per block of cells, one lane of an explicit double vector per
  * cell (the vector width is the device's native double width: 4 on AVX2, 8
  * on AVX-512), reading the CSR cells and generators in place (zero-copy
- * CL_MEM_USE_HOST_PTR buffers on a CPU device).  The host only sorts the
- * cells by vertex count within windows of 256 consecutive cells, so lanes of
- * a block mostly have the same number of fan triangles while a block's reads
- * stay close together.  Results are written to the caller's cvt_moments
- * arrays in place.
+ * CL_MEM_USE_HOST_PTR buffers on a CPU device).  Each work-item sorts its
+ * 64 consecutive cells by vertex count, so lanes of a block mostly have the
+ * same number of fan triangles while a block's reads stay close together;
+ * the host prepares nothing but the buffers (the same sort on the host, in
+ * windows of 256 cells, took 7-9 ms at 1e6 cells, serial, against a kernel
+ * of 80 ms on 2 units).  Results are written to the caller's cvt_moments
+ * arrays in place.  All commands of one call are enqueued without blocking
+ * and waited for twice (kernel, results), since each wait is a round trip
+ * to PoCL's worker threads.
  *
  * Environment: before its first OpenCL call the context sets POCL_CACHE_DIR
  * (without overwriting a user's value) to a writable directory, because PoCL
- * reports "no device" when its kernel cache is not writable.  setenv is not
+ * reports "no device" when its kernel cache is not writable, and
+ * POCL_AFFINITY=1 when the process may use every CPU (see
+ * cvt_cl_env_prepare).  setenv is not
  * thread-safe: create contexts before starting threads that read the
  * environment.  CVT_CL_DEVICE selects a device when the options do not.
  *
@@ -55,8 +61,9 @@ typedef struct cvt_cl_options {
      * real_t y)`, used instead of cvt_density_cl_source(rho) (custom
      * densities, tests).  rho may then be NULL. */
     const char *rho_source;
-    /* 1 (default): cells sorted by vertex count within windows of 256; 0:
-     * blocks of consecutive cells, padded to the largest (for benchmarks). */
+    /* 1 (default): cells sorted by vertex count within each work-item's
+     * 64; 0: blocks of consecutive cells, padded to the largest (for
+     * benchmarks).  Either way the results are the same bits. */
     int order_by_count;
     const cvt_allocator *alloc;
 } cvt_cl_options;
@@ -69,6 +76,9 @@ cvt_cl_options cvt_cl_options_default(void);
  * and, when n_units > 0, POCL_MAX_PTHREAD_COUNT=n_units unless set (the way
  * to fewer threads on a device without fission; it binds the whole process,
  * so call it before any OpenCL call and only from a program's main).
+ * Also sets POCL_AFFINITY=1 (PoCL's worker i on CPU i) unless set, when the
+ * process may run on every CPU: unpinned, the workers woken for a launch
+ * were often stacked on one CPU for several milliseconds.
  * Returns CVT_ERR_IO with the reason in why when no directory is writable.
  * cvt_cl_new calls it with n_units = 0. */
 cvt_status cvt_cl_env_prepare(int n_units, char *why, size_t why_len);
@@ -97,9 +107,10 @@ cvt_status cvt_cl_integrate(cvt_cl_ctx *ctx, const cvt_cells *cells,
 const char *cvt_cl_error(const cvt_cl_ctx *ctx);
 
 /* Seconds spent in the phases of the last cvt_cl_integrate: host
- * preparation (block order, buffer wrapping and mapping: the "upload" of a
- * zero-copy device), the kernel (enqueue to finish) and making the results
- * visible to the host (map/unmap: the "readback"). */
+ * preparation (buffer wrapping, enqueueing the input maps: the "upload" of
+ * a zero-copy device), the kernel (enqueue to finish, the input maps
+ * included) and making the results visible to the host (map/unmap: the
+ * "readback"). */
 typedef struct cvt_cl_timing {
     double upload, kernel, readback;
 } cvt_cl_timing;

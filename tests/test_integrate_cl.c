@@ -259,6 +259,47 @@ static void test_units_identical(void)
     cellset_free(&s);
 }
 
+/* The kernel orders each work-item's cells by vertex count; padding lanes
+ * add exact zeros, so the order changes no bit of any result: the same
+ * cells with and without the order (cellset_make mixes 3 to 12 vertices,
+ * so the two block layouts differ). */
+static void test_order_identical(void)
+{
+    if (no_device[0]) SKIP("%s", no_device);
+    cvt_density *rho = density("cross");
+    CHECK(rho != NULL);
+    if (!rho) return;
+    cvt_cl_ctx *c[2] = {NULL, NULL};
+    for (int k = 0; k < 2; k++) {
+        cvt_cl_options o = cvt_cl_options_default();
+        o.rho = rho;
+        o.order_by_count = k;
+        char why[1024];
+        CHECK_OK(cvt_cl_new(&o, &c[k], why, sizeof why));
+    }
+    cellset s;
+    cellset_make(&s, 29, 5000, 3, 12);
+    cvt_moments m[2];
+    for (int k = 0; k < 2; k++) {
+        cvt_moments_init(&m[k], NULL);
+        if (c[k]) CHECK_OK(cvt_cl_integrate(c[k], &s.c, s.gen, 5, 1, &m[k]));
+    }
+    size_t b = s.c.n * sizeof(double);
+    if (c[0] && c[1]) {
+        CHECK(memcmp(m[0].mass, m[1].mass, b) == 0);
+        CHECK(memcmp(m[0].mx, m[1].mx, b) == 0);
+        CHECK(memcmp(m[0].my, m[1].my, b) == 0);
+        CHECK(memcmp(m[0].e2, m[1].e2, b) == 0);
+        CHECK(memcmp(m[0].einf, m[1].einf, b) == 0);
+    }
+    for (int k = 0; k < 2; k++) {
+        cvt_moments_free(&m[k]);
+        cvt_cl_delete(c[k]);
+    }
+    cvt_density_delete(rho);
+    cellset_free(&s);
+}
+
 /* One context, cell sets of different sizes and shapes, degrees changing. */
 static void test_reuse(void)
 {
@@ -400,6 +441,7 @@ int main(int argc, char **argv)
     RUN(test_against_serial);
     RUN(test_uniform_closed_form);
     RUN(test_units_identical);
+    RUN(test_order_identical);
     RUN(test_reuse);
     RUN(test_negative_density);
     return harness_summary("test_integrate_cl");
