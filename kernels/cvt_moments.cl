@@ -64,19 +64,6 @@ static sums tri_sums(realv gx, realv gy, realv ax, realv ay, realv cx,
     return u;
 }
 
-/* Accumulates one fan triangle (g, g + a, g + b): mass, first moment
- * relative to g, and the L2 energy about g. */
-static void fan_l2(realv gx, realv gy, realv ax, realv ay, realv bx, realv by,
-                   realv *m, realv *sx, realv *sy, realv *s2, realv *rmin)
-{
-    realv area = 0.5 * (ax * by - ay * bx);
-    sums u = tri_sums(gx, gy, ax, ay, bx, by, rmin);
-    *m += area * u.m;
-    *sx += area * u.x;
-    *sy += area * u.y;
-    *s2 += area * (u.xx + u.yy);
-}
-
 /* rho * |y - g|_inf^2 over the triangle (0, a, c) (relative coordinates),
  * which lies in one of the four wedges cut by the diagonals through g, so
  * that the weight is px^2 or py^2 all over it: its centroid says which. */
@@ -98,21 +85,47 @@ static realv crossing(realv ua, realv ub)
     return select((realv)0.0, ua / den, cross);
 }
 
-/* The L-inf energy of one fan triangle: split at the crossings of edge a-b
- * with the diagonals x = y and x = -y (at most one each), then three wedge
- * triangles, the unused ones of zero area. */
-static void fan_linf(realv gx, realv gy, realv ax, realv ay, realv bx,
-                     realv by, realv *einf, realv *rmin)
+/* Accumulates one fan triangle (g, g + a, g + b): mass, first moment
+ * relative to g and the L2 energy about g, and with want_linf the L-inf
+ * energy, as the serial path does it: a triangle that no diagonal x = +-y
+ * through g cuts lies in one sector and takes its energy from its own sums;
+ * a cut one is split at the crossings of edge a-b with the diagonals (at
+ * most one each) into wedge triangles integrated anew.  Lanes step
+ * together, so the wedges are integrated when some lane is cut (the piece
+ * before the first crossing only when some lane has two crossings), and
+ * every lane takes exactly what its own triangle needs (the others' terms
+ * are masked to +0), so a cell's sums do not depend on the other cells of
+ * its block.  This does 1 + (about 2 in 3) x 2 triangle integrations a fan
+ * triangle instead of 4 (L-inf cells at 1e5, 14 vertices a cell). */
+static void fan(realv gx, realv gy, realv ax, realv ay, realv bx, realv by,
+                realv *m, realv *sx, realv *sy, realv *s2, realv *einf,
+                realv *rmin, int want_linf)
 {
+    realv area = 0.5 * (ax * by - ay * bx);
+    sums u = tri_sums(gx, gy, ax, ay, bx, by, rmin);
+    *m += area * u.m;
+    *sx += area * u.x;
+    *sy += area * u.y;
+    *s2 += area * (u.xx + u.yy);
+    if (!want_linf) return;
     realv t1 = crossing(ax - ay, bx - by);
     realv t2 = crossing(ax + ay, bx + by);
     realv lo = fmin(t1, t2), hi = fmax(t1, t2);
+    maskv cut = isgreater(hi, (realv)0.0);
+    maskv xw = isgreaterequal(fabs(ax + bx), fabs(ay + by));
+    *einf += select(area * select(u.yy, u.xx, xw), (realv)0.0, cut);
+    if (!any(cut)) return;
     realv dx = bx - ax, dy = by - ay;
     realv p1x = ax + lo * dx, p1y = ay + lo * dy;
     realv p2x = ax + hi * dx, p2y = ay + hi * dy;
-    *einf += wedge_linf(gx, gy, ax, ay, p1x, p1y, rmin);
-    *einf += wedge_linf(gx, gy, p1x, p1y, p2x, p2y, rmin);
-    *einf += wedge_linf(gx, gy, p2x, p2y, bx, by, rmin);
+    maskv two = isgreater(lo, (realv)0.0);
+    if (any(two))
+        *einf += select((realv)0.0,
+                        wedge_linf(gx, gy, ax, ay, p1x, p1y, rmin), two);
+    *einf += select((realv)0.0,
+                    wedge_linf(gx, gy, p1x, p1y, p2x, p2y, rmin), cut);
+    *einf += select((realv)0.0, wedge_linf(gx, gy, p2x, p2y, bx, by, rmin),
+                    cut);
 }
 
 /* Lane j of the result is p[i.sj]: a gather written out, since OpenCL C
@@ -174,8 +187,8 @@ static void block_moments(__global const uint *start, __global const double *vx,
         ay = select((realv)0.0, ay, on);
         realv bx = select((realv)0.0, GATHER(vx, idx) - gx, on);
         realv by = select((realv)0.0, GATHER(vy, idx) - gy, on);
-        fan_l2(gx, gy, ax, ay, bx, by, &m, &sx, &sy, &s2, &rmin);
-        if (want_linf) fan_linf(gx, gy, ax, ay, bx, by, &sinf, &rmin);
+        fan(gx, gy, ax, ay, bx, by, &m, &sx, &sy, &s2, &sinf, &rmin,
+            want_linf);
         ax = bx;
         ay = by;
     }
