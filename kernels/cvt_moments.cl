@@ -138,8 +138,11 @@ typedef uint8 uintv;
 #elif CVT_CL_W == 4
 typedef uint4 uintv;
 #define GATHER(p, i) ((realv)((p)[(i).s0], (p)[(i).s1], (p)[(i).s2], (p)[(i).s3]))
+#elif CVT_CL_W == 2
+typedef uint2 uintv;
+#define GATHER(p, i) ((realv)((p)[(i).s0], (p)[(i).s1]))
 #else
-#error "CVT_CL_W must be 4 or 8"
+#error "CVT_CL_W must be 2, 4 or 8"
 #endif
 
 /* The cells of one block: lane j integrates cell cell[j] (CVT_CL_NO_CELL

@@ -21,10 +21,10 @@
 #ifndef CVT_CL_LAYOUT_H
 #define CVT_CL_LAYOUT_H
 
-/* Cells per work-item's block, CVT_CL_W in the kernel: the width of its
- * double vectors, 4 or 8, chosen by the host from the device's native
- * double vector width (-DCVT_CL_W=4 or 8 on the host build forces it, for
- * measurements). */
+/* Cells a block, CVT_CL_W in the kernel: the width of its double vectors,
+ * 2, 4 or 8, chosen by the host from the device's native double vector
+ * width and the kind of call (see cvt_integrate_cl.c; -DCVT_CL_W=2, 4 or 8
+ * on the host build forces it, for measurements). */
 
 /* Cells per work-item, ordered by vertex count inside the kernel: 64 cells
  * leave about 2.5% of the steps to padding (Poisson-Voronoi vertex counts;

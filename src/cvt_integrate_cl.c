@@ -52,7 +52,8 @@ struct cvt_cl_ctx {
     int units;
     int order_by_count;
     int rho_scalar;       /* the density needed CVT_RHO_SCALAR */
-    int w;                /* cells per work-item (CVT_CL_W in the kernel) */
+    int w;                /* cells a block in the built kernel (CVT_CL_W) */
+    int w_l2, w_linf;     /* the width for each kind of call */
     char *rho_src;        /* owned copy of the density's OpenCL source */
     char *rho_text;       /* owned copy of the expression (for messages) */
     hbuf buf[N_BUF];
@@ -538,17 +539,24 @@ static cvt_status init(cvt_cl_ctx *c, const cvt_cl_options *o)
     snprintf(c->name + nl, sizeof c->name - nl, ", %d compute unit%s",
              c->units, c->units == 1 ? "" : "s");
 
-    /* Lanes per work-item: the device's native double vector width, 4 or
-     * 8.  On AVX2 (native width 4) double8 doubles the register pressure
-     * of the unrolled point loop and ran 15% slower; on AVX-512 double8
-     * was the fastest layout (bench_centroids). */
+    /* Lanes a block: the device's native double vector width, 4 or 8.  On
+     * AVX2 (native width 4) double8 doubles the register pressure of the
+     * unrolled point loop and ran 15% slower; on AVX-512 double8 was the
+     * fastest layout (bench_centroids).  With the L-inf energy the wedge
+     * triangles run for a block when any of its lanes is cut, and fewer
+     * lanes waste less: on AVX2, worker CPU a cell (1e5 L-inf cells of the
+     * cross field, 14 vertices) 592 ns with double2, 665 with double4, 880
+     * with double8; L2 cells 173, 156, 183 ns.  The kernel is rebuilt when
+     * a call needs the other width (an L-inf run's first call). */
     cl_uint nw = 0;
     CL_CALL(c, clGetDeviceInfo, c->device, CL_DEVICE_NATIVE_VECTOR_WIDTH_DOUBLE,
             sizeof nw, &nw, NULL);
-    c->w = nw >= 8 ? 8 : 4;
+    c->w_l2 = nw >= 8 ? 8 : 4;
+    c->w_linf = c->w_l2 == 4 ? 2 : c->w_l2;
 #ifdef CVT_CL_W
-    c->w = CVT_CL_W; /* forced, for measurements */
+    c->w_l2 = c->w_linf = CVT_CL_W; /* forced, for measurements */
 #endif
+    c->w = c->w_l2;
 
     cl_device_id dev = c->sub ? c->sub : c->device;
     cl_context_properties cp[3] = {CL_CONTEXT_PLATFORM,
@@ -676,7 +684,11 @@ cvt_status cvt_cl_integrate(cvt_cl_ctx *c, const cvt_cells *cells,
     /* a constant density: the serial path integrates in closed form, exact
      * at any degree; degree 2 makes the kernel exact too (e2 is quadratic) */
     if (c->uniform && degree < 2) degree = 2;
-    if (degree != c->degree) CVT_TRY(build(c, degree));
+    int w = want_linf ? c->w_linf : c->w_l2;
+    if (degree != c->degree || w != c->w) {
+        c->w = w;
+        CVT_TRY(build(c, degree));
+    }
     CVT_TRY(cvt_moments_reserve(out, n));
     out->n = n;
     if (want_linf && n && !out->einf)

@@ -7,11 +7,12 @@
  * (each cell is summed by one work-item in a fixed order).
  *
  * Layout (chosen by bench/bench_centroids.c, figures in bench/RESULTS.md):
- * one work-item per block of cells, one lane of an explicit double vector per
- * cell (the vector width is the device's native double width: 4 on AVX2, 8
- * on AVX-512), reading the CSR cells and generators in place (zero-copy
- * CL_MEM_USE_HOST_PTR buffers on a CPU device).  Each work-item sorts its
- * 64 consecutive cells by vertex count, so lanes of a block mostly have the
+ * blocks of cells, one lane of an explicit double vector per cell (the
+ * vector width is the device's native double width, 4 on AVX2 and 8 on
+ * AVX-512; with the L-inf energy on AVX2, 2), reading the CSR cells and
+ * generators in place (zero-copy CL_MEM_USE_HOST_PTR buffers on a CPU
+ * device).  A work-item sorts its 64
+ * consecutive cells by vertex count, so lanes of a block mostly have the
  * same number of fan triangles while a block's reads stay close together;
  * the host prepares nothing but the buffers (the same sort on the host, in
  * windows of 256 cells, took 7-9 ms at 1e6 cells, serial, against a kernel
