@@ -7,8 +7,14 @@
  * Density: the built-in "cross" size field (rho = h^-4); the quadrature
  * degree is the OpenCL backend's default.  Each figure is the median of
  * RUNS timed runs after one warm-up run (which also builds the kernel).
- * OpenCL times are split into host preparation ("upload": block order,
- * buffer wrapping/mapping), kernel, and result mapping ("readback").
+ * OpenCL times are split into host preparation ("upload": buffer
+ * wrapping, enqueueing the maps), kernel, and result mapping ("readback").
+ * The machines are shared, so the CPU times are printed too: the serial
+ * path's thread CPU time, and for OpenCL the CPU time of every thread but
+ * the caller's (PoCL's workers) during the call.  "vs serial, CPU" is the
+ * serial CPU time over the workers' CPU time divided by the units: the
+ * speed-up the call would have with its units to itself and its work
+ * evenly spread.
  * BENCH_QUICK=1 uses 2e4 cells.  Prints a markdown section.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -16,6 +22,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "cvt_integrate.h"
 #include "cvt_integrate_cl.h"
@@ -32,6 +39,13 @@ static double median(double *v, int n)
 {
     qsort(v, (size_t)n, sizeof *v, cmp_d);
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+static double cpu_clock(clockid_t id)
+{
+    struct timespec t;
+    clock_gettime(id, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
 static void make_cells(size_t side, cvt_cells *c, double **gen)
@@ -80,7 +94,7 @@ static void make_cells(size_t side, cvt_cells *c, double **gen)
     c->start[n] = (cvt_idx)nv;
 }
 
-typedef struct fig { double total, upload, kernel, readback; } fig;
+typedef struct fig { double total, upload, kernel, readback, workers; } fig;
 
 static int run_cl(const cvt_density *rho, int units, int order, int linf,
                   const cvt_cells *c, const double *gen, cvt_moments *m,
@@ -97,11 +111,15 @@ static int run_cl(const cvt_density *rho, int units, int order, int linf,
         return 0;
     }
     snprintf(name, name_len, "%s", cvt_cl_device_name(ctx));
-    double t[RUNS], up[RUNS], k[RUNS], rb[RUNS];
+    double t[RUNS], up[RUNS], k[RUNS], rb[RUNS], wk[RUNS];
     for (int i = -1; i < RUNS; i++) {
+        double p0 = cpu_clock(CLOCK_PROCESS_CPUTIME_ID);
+        double h0 = cpu_clock(CLOCK_THREAD_CPUTIME_ID);
         double t0 = cvt_now();
         cvt_status s = cvt_cl_integrate(ctx, c, gen, 0, linf, m);
         double t1 = cvt_now();
+        double h1 = cpu_clock(CLOCK_THREAD_CPUTIME_ID);
+        double p1 = cpu_clock(CLOCK_PROCESS_CPUTIME_ID);
         if (s != CVT_OK) {
             fprintf(stderr, "bench_centroids: %s\n", cvt_cl_error(ctx));
             cvt_cl_delete(ctx);
@@ -113,11 +131,13 @@ static int run_cl(const cvt_density *rho, int units, int order, int linf,
         up[i] = tm.upload;
         k[i] = tm.kernel;
         rb[i] = tm.readback;
+        wk[i] = (p1 - p0) - (h1 - h0);
     }
     f->total = median(t, RUNS);
     f->upload = median(up, RUNS);
     f->kernel = median(k, RUNS);
     f->readback = median(rb, RUNS);
+    f->workers = median(wk, RUNS);
     cvt_cl_delete(ctx);
     return 1;
 }
@@ -163,22 +183,28 @@ int main(void)
         cvt_moments ms, mc;
         cvt_moments_init(&ms, NULL);
         cvt_moments_init(&mc, NULL);
-        double ts[RUNS];
+        double ts[RUNS], tc[RUNS];
         for (int i = -1; i < RUNS; i++) {
+            double c0 = cpu_clock(CLOCK_THREAD_CPUTIME_ID);
             double t0 = cvt_now();
             if (cvt_integrate_serial(&c, gen, rho, degree, linf, &ms) != CVT_OK) {
                 fprintf(stderr, "bench_centroids: serial path failed\n");
                 return 1;
             }
-            if (i >= 0) ts[i] = cvt_now() - t0;
+            if (i >= 0) {
+                ts[i] = cvt_now() - t0;
+                tc[i] = cpu_clock(CLOCK_THREAD_CPUTIME_ID) - c0;
+            }
         }
-        double tser = median(ts, RUNS);
+        double tser = median(ts, RUNS), cser = median(tc, RUNS);
         printf("%s\n\n", linf ? "With the L-inf energy (einf):" :
                                 "Mass, moments and L2 energy:");
         printf("| path | units | block order | total | upload | kernel | "
-               "readback | speed-up vs serial | max rel. diff |\n");
-        printf("|---|---|---|---|---|---|---|---|---|\n");
-        printf("| serial C | 1 | - | %.4f | - | - | - | 1.0 | - |\n", tser);
+               "readback | CPU | speed-up vs serial | vs serial, CPU | "
+               "max rel. diff |\n");
+        printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+        printf("| serial C | 1 | - | %.4f | - | - | - | %.4f | 1.0 | 1.0 | - |\n",
+               tser, cser);
         char name[320] = "";
         double t1 = 0;
         for (int order = 1; order >= 0; order--)
@@ -189,12 +215,13 @@ int main(void)
                     continue;
                 if (order && units == 1) t1 = f.total;
                 printf("| OpenCL | %d | %s | %.4f | %.4f | %.4f | %.4f | "
-                       "%.1f | %.1e |\n", units,
+                       "%.4f | %.1f | %.1f | %.1e |\n", units,
                        order ? "by vertex count" : "cell order", f.total,
-                       f.upload, f.kernel, f.readback, tser / f.total,
+                       f.upload, f.kernel, f.readback, f.workers,
+                       tser / f.total, cser / (f.workers / units),
                        max_rel_diff(&ms, &mc, c.n));
                 if (order && units == 2 && t1 > 0)
-                    printf("| | | 1 -> 2 units: | %.2fx | | | | | |\n",
+                    printf("| | | 1 -> 2 units: | %.2fx | | | | | | | |\n",
                            t1 / f.total);
             }
         printf("\nOpenCL device: %s.\n\n", name);
