@@ -150,8 +150,18 @@ static int writable_dir(const char *dir)
     return access(tmp, W_OK | X_OK) == 0;
 }
 
-/* Whether this process may run on every online CPU, numbered 0.. */
-static int all_cpus_allowed(void)
+static long env_long(const char *name)
+{
+    const char *v = getenv(name);
+    return v && *v ? strtol(v, NULL, 10) : 0;
+}
+
+/* Whether PoCL's workers can be pinned, worker i to CPU i: this process
+ * may run on every online CPU (numbered 0..n-1), and PoCL will not start
+ * more workers than there are CPUs (with POCL_MAX_PTHREAD_COUNT=4 on 2
+ * CPUs and POCL_AFFINITY=1, PoCL 3.1 aborts: "PTHREAD ERROR in
+ * pocl_pthread_driver_thread(): Invalid argument"). */
+static int can_pin_workers(void)
 {
     cpu_set_t set;
     long n = sysconf(_SC_NPROCESSORS_ONLN);
@@ -160,7 +170,8 @@ static int all_cpus_allowed(void)
         return 0;
     for (long i = 0; i < n; i++)
         if (!CPU_ISSET((int)i, &set)) return 0;
-    return 1;
+    return env_long("POCL_MAX_PTHREAD_COUNT") <= n &&
+           env_long("POCL_PTHREAD_MIN_THREADS") <= n;
 }
 
 cvt_status cvt_cl_env_prepare(int n_units, char *why, size_t why_len)
@@ -177,9 +188,9 @@ cvt_status cvt_cl_env_prepare(int n_units, char *why, size_t why_len)
      * balance, 4-10 ms on: a launch of 10 ms ran on one CPU for most of its
      * time (bench_scaling, 1e5 cells; a perf trace of sched_switch shows
      * it).  Worker i pinned to CPU i (PoCL's POCL_AFFINITY) cannot be
-     * stacked like that.  Only when the process may use every CPU, and a
+     * stacked like that.  Only where it is safe (can_pin_workers), and a
      * user's own setting wins. */
-    if (all_cpus_allowed()) setenv("POCL_AFFINITY", "1", 0);
+    if (can_pin_workers()) setenv("POCL_AFFINITY", "1", 0);
     if (getenv("POCL_CACHE_DIR")) return CVT_OK;
     const char *xdg = getenv("XDG_CACHE_HOME"), *home = getenv("HOME");
     const char *tmpd = getenv("TMPDIR");

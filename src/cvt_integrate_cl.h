@@ -78,8 +78,9 @@ cvt_cl_options cvt_cl_options_default(void);
  * to fewer threads on a device without fission; it binds the whole process,
  * so call it before any OpenCL call and only from a program's main).
  * Also sets POCL_AFFINITY=1 (PoCL's worker i on CPU i) unless set, when the
- * process may run on every CPU: unpinned, the workers woken for a launch
- * were often stacked on one CPU for several milliseconds.
+ * process may run on every CPU and POCL_MAX_PTHREAD_COUNT (if set) asks for
+ * no more workers than CPUs: unpinned, the workers woken for a launch were
+ * often stacked on one CPU for several milliseconds.
  * Returns CVT_ERR_IO with the reason in why when no directory is writable.
  * cvt_cl_new calls it with n_units = 0. */
 cvt_status cvt_cl_env_prepare(int n_units, char *why, size_t why_len);

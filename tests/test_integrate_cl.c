@@ -13,7 +13,10 @@
  * - a density source that does not compile gives CVT_ERR_CL with the build
  *   log and the source in the message;
  * - no OpenCL platform (a child process run with OCL_ICD_VENDORS naming an
- *   empty directory) gives CVT_ERR_CL and a one-line cause.
+ *   empty directory) gives CVT_ERR_CL and a one-line cause;
+ * - the kernel's order of cells changes no bit of a result;
+ * - POCL_MAX_PTHREAD_COUNT above the number of CPUs (a child process) still
+ *   works: PoCL's workers are then not pinned.
  * Tests that need a device are skipped, saying why, when none exists.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -417,6 +420,71 @@ static void test_no_platform(void)
     if (st == CVT_OK) CHECK(strstr(info, "device 0:") != NULL);
 }
 
+/* Child of test_more_workers_than_cpus: prepares the environment as the
+ * library does, integrates a few cells and prints the status and what
+ * became of POCL_AFFINITY. */
+static int child_more_workers(void)
+{
+    char why[1024];
+    cvt_cl_env_prepare(0, why, sizeof why);
+    const char *aff = getenv("POCL_AFFINITY");
+    printf("%s ", aff ? aff : "unset");
+    cvt_cl_options o = cvt_cl_options_default();
+    o.rho_source = "static real_t cvt_rho(real_t x, real_t y) { return 1; }\n";
+    cvt_cl_ctx *c = NULL;
+    cvt_status s = cvt_cl_new(&o, &c, why, sizeof why);
+    if (s == CVT_OK) {
+        cellset cs;
+        cellset_make(&cs, 3, 500, 3, 12);
+        cvt_moments m;
+        cvt_moments_init(&m, NULL);
+        s = cvt_cl_integrate(c, &cs.c, cs.gen, 5, 0, &m);
+        cvt_moments_free(&m);
+        cellset_free(&cs);
+    }
+    printf("%d\n", (int)s);
+    cvt_cl_delete(c);
+    return 0;
+}
+
+/* The library pins PoCL's workers (POCL_AFFINITY=1, worker i on CPU i)
+ * only when there are no more workers than CPUs: with more, PoCL 3.1
+ * aborts.  A child process asks for two workers more than there are CPUs
+ * and must integrate, with POCL_AFFINITY left unset. */
+static void test_more_workers_than_cpus(void)
+{
+    if (no_device[0]) SKIP("%s", no_device);
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    if (ncpu <= 0) SKIP("number of CPUs unknown");
+    int fd[2];
+    if (pipe(fd) != 0) SKIP("pipe failed");
+    pid_t pid = fork();
+    if (pid == 0) {
+        char v[32];
+        snprintf(v, sizeof v, "%ld", ncpu + 2);
+        dup2(fd[1], 1);
+        close(fd[0]);
+        unsetenv("POCL_AFFINITY");
+        setenv("POCL_MAX_PTHREAD_COUNT", v, 1);
+        execl("/proc/self/exe", "test_integrate_cl", "--child-more-workers",
+              (char *)NULL);
+        _exit(127);
+    }
+    close(fd[1]);
+    char out[2048] = {0};
+    size_t k = 0;
+    ssize_t r;
+    while (k + 1 < sizeof out && (r = read(fd[0], out + k, sizeof out - 1 - k)) > 0)
+        k += (size_t)r;
+    close(fd[0]);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    CHECK_MSG(WIFEXITED(status) && WEXITSTATUS(status) == 0,
+              "child died (status %d), said: %s", status, out);
+    CHECK_MSG(strncmp(out, "unset ", 6) == 0, "child said: %s", out);
+    CHECK_MSG(atoi(out + 6) == CVT_OK, "child said: %s", out);
+}
+
 /* Decides once whether a device exists, so that tests skip with the cause. */
 static void probe(void)
 {
@@ -435,6 +503,8 @@ int main(int argc, char **argv)
 {
     if (argc > 1 && strcmp(argv[1], "--child-no-platform") == 0)
         return child_no_platform();
+    if (argc > 1 && strcmp(argv[1], "--child-more-workers") == 0)
+        return child_more_workers();
     probe();
     RUN(test_no_platform);
     RUN(test_build_failure);
@@ -444,5 +514,6 @@ int main(int argc, char **argv)
     RUN(test_order_identical);
     RUN(test_reuse);
     RUN(test_negative_density);
+    RUN(test_more_workers_than_cpus);
     return harness_summary("test_integrate_cl");
 }
