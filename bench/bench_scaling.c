@@ -112,6 +112,13 @@ static double proc_cpu(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+static double thread_cpu(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static double load_avg(void)
 {
     FILE *f = fopen("/proc/loadavg", "r");
@@ -258,20 +265,26 @@ static void centroid_breakdown(const job *j, const cvt_domain *dom, const cvt_de
     int linf = j->norm == CVT_NORM_LINF;
     cvt_moments m;
     cvt_moments_init(&m, NULL);
-    double t[3];
-    samples sm = {t, 0, 3};
+    double t[3], tc[3];
+    samples sm = {t, 0, 3}, smc = {tc, 0, 3};
     for (int k = 0; k < 3; k++) {
-        double t0 = cvt_now();
+        double t0 = cvt_now(), c0 = thread_cpu();
         if (cvt_integrate_serial(cells, gen, rho, j->degree, linf, &m) != CVT_OK) break;
+        tc[smc.n++] = thread_cpu() - c0;
         t[sm.n++] = cvt_now() - t0;
     }
-    double ser, mn;
+    double ser, mn, serc;
     stats(&sm, &ser, &mn);
+    stats(&smc, &serc, &mn);
     printf("Centroid phase alone on the cells after one step (%.2f vertices a cell), "
-           "median of 3 calls, seconds:\n\n| path | units | total | host prep. | kernel | "
-           "readback | vs serial C |\n|---|---|---|---|---|---|---|\n"
-           "| serial C | 1 | %.4f | - | - | - | 1.00x |\n",
-           (double)cells->start[cells->n] / (double)cells->n, ser);
+           "median of 3 calls, seconds.  *CPU*: the serial path's thread CPU time, "
+           "for OpenCL the CPU time of PoCL's workers (every thread but the "
+           "caller's); *vs serial, CPU* is the serial CPU time over the workers' "
+           "CPU time per unit, the speed-up with the units to themselves:\n\n"
+           "| path | units | total | host prep. | kernel | readback | CPU | vs serial C "
+           "| vs serial, CPU |\n|---|---|---|---|---|---|---|---|---|\n"
+           "| serial C | 1 | %.4f | - | - | - | %.4f | 1.00x | 1.00x |\n",
+           (double)cells->start[cells->n] / (double)cells->n, ser, serc);
     int pick[2] = {units[0], units[n_units - 1]};
     for (int k = 0; k < (n_units > 1 ? 2 : 1); k++) {
         cvt_cl_options o = cvt_cl_options_default();
@@ -280,24 +293,26 @@ static void centroid_breakdown(const job *j, const cvt_domain *dom, const cvt_de
         o.n_units = pick[k];
         cvt_cl_ctx *ctx = NULL;
         if (cvt_cl_new(&o, &ctx, why, sizeof why) != CVT_OK) continue;
-        double tt[3], up[3], ke[3], rb[3];
+        double tt[3], up[3], ke[3], rb[3], wk[3];
         int ok = 1;
         for (int r = -1; r < 3 && ok; r++) {
-            double t0 = cvt_now();
+            double p0 = proc_cpu(), h0 = thread_cpu(), t0 = cvt_now();
             ok = cvt_cl_integrate(ctx, cells, gen, j->degree, linf, &m) == CVT_OK;
-            double t1 = cvt_now();
+            double t1 = cvt_now(), h1 = thread_cpu(), p1 = proc_cpu();
             if (r < 0 || !ok) continue;
             cvt_cl_timing tm = cvt_cl_last_timing(ctx);
             tt[r] = t1 - t0, up[r] = tm.upload, ke[r] = tm.kernel, rb[r] = tm.readback;
+            wk[r] = (p1 - p0) - (h1 - h0);
         }
         cvt_cl_delete(ctx);
         cl_pause();
         if (!ok) continue;
-        double v[4], d;
-        samples a[4] = {{tt, 3, 3}, {up, 3, 3}, {ke, 3, 3}, {rb, 3, 3}};
-        for (int q = 0; q < 4; q++) stats(&a[q], &v[q], &d);
-        printf("| OpenCL | %d | %.4f | %.4f | %.4f | %.4f | %.2fx |\n", pick[k], v[0], v[1],
-               v[2], v[3], ser / v[0]);
+        double v[5], d;
+        samples a[5] = {{tt, 3, 3}, {up, 3, 3}, {ke, 3, 3}, {rb, 3, 3}, {wk, 3, 3}};
+        for (int q = 0; q < 5; q++) stats(&a[q], &v[q], &d);
+        printf("| OpenCL | %d | %.4f | %.4f | %.4f | %.4f | %.4f | %.2fx | %.2fx |\n",
+               pick[k], v[0], v[1], v[2], v[3], v[4], ser / v[0],
+               v[4] > 0 ? serc / (v[4] / pick[k]) : 0.0);
     }
     printf("\n");
     cvt_moments_free(&m);
