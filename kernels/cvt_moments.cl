@@ -7,10 +7,10 @@
  * triangles (g, v_k, v_k+1) in step, with vertices taken relative to the
  * generator.  A lane whose cell has fewer vertices than the block's largest
  * integrates the triangle (0, 0, 0) on its extra steps, which adds +-0
- * exactly: the sums are those of the cell alone.  Each
- * work-item orders its cells by vertex count first, so this padding is
- * rare.  Explicit vectors matter: PoCL does not vectorise a
- * one-cell-per-work-item kernel (docs: POCL.md).
+ * exactly: the sums are those of the cell alone.  Each work-item orders its
+ * cells by vertex count first, so this padding is rare.  Explicit vectors
+ * matter: PoCL does not vectorise a one-cell-per-work-item kernel (docs:
+ * POCL.md).
  *
  * Quadrature: CVT_Q_N points with barycentric weights cvt_q1, cvt_q2 on
  * v_k and v_k+1 (the generator's weight drops out in relative coordinates)
@@ -95,8 +95,10 @@ static realv crossing(realv ua, realv ub)
  * before the first crossing only when some lane has two crossings), and
  * every lane takes exactly what its own triangle needs (the others' terms
  * are masked to +0), so a cell's sums do not depend on the other cells of
- * its block.  This does 1 + (about 2 in 3) x 2 triangle integrations a fan
- * triangle instead of 4 (L-inf cells at 1e5, 14 vertices a cell). */
+ * its block.  A fan triangle then costs one triangle integration, plus two
+ * when some lane of its block is cut (three with two crossings), instead
+ * of four always: L-inf cells of the cross field, 14 vertices, 1231 -> 665
+ * ns a cell (1 unit, 1e6 cells). */
 static void fan(realv gx, realv gy, realv ax, realv ay, realv bx, realv by,
                 realv *m, realv *sx, realv *sy, realv *s2, realv *einf,
                 realv *rmin, int want_linf)
