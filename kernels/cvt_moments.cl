@@ -3,14 +3,14 @@
  * quadrature points; the sums are arranged for fewer operations, so results
  * agree to rounding, about 1e-15 relative, not bit for bit).
  *
- * One work-item takes a block of CVT_CL_W cells (lane j: cell
- * lane_cell[CVT_CL_W * b + j]) and walks their fan triangles
- * (g, v_k, v_k+1) in step, with vertices taken relative to the generator.
- * A lane whose cell has fewer vertices than the block's largest repeats its
- * first vertex, so its extra triangles have zero area and add +0.0: the sums
- * are those of the serial loop.  The host orders cells by vertex count, so
- * this padding is rare.  Explicit vectors matter: PoCL does not vectorise a
- * one-cell-per-work-item kernel (docs: POCL.md).
+ * A block of CVT_CL_W cells (lane j: cell cell[j]) walks its cells' fan
+ * triangles (g, v_k, v_k+1) in step, with vertices taken relative to the
+ * generator.  A lane whose cell has fewer vertices than the block's largest
+ * integrates the triangle (0, 0, 0) on its extra steps, which adds +-0
+ * exactly: the sums are those of the cell alone.  Each work-item orders its
+ * cells by vertex count first, so this padding is rare.  Explicit vectors
+ * matter: PoCL does not vectorise a one-cell-per-work-item kernel (docs:
+ * POCL.md).
  *
  * Quadrature: CVT_Q_N points with barycentric weights cvt_q1, cvt_q2 on
  * v_k and v_k+1 (the generator's weight drops out in relative coordinates)
@@ -64,19 +64,6 @@ static sums tri_sums(realv gx, realv gy, realv ax, realv ay, realv cx,
     return u;
 }
 
-/* Accumulates one fan triangle (g, g + a, g + b): mass, first moment
- * relative to g, and the L2 energy about g. */
-static void fan_l2(realv gx, realv gy, realv ax, realv ay, realv bx, realv by,
-                   realv *m, realv *sx, realv *sy, realv *s2, realv *rmin)
-{
-    realv area = 0.5 * (ax * by - ay * bx);
-    sums u = tri_sums(gx, gy, ax, ay, bx, by, rmin);
-    *m += area * u.m;
-    *sx += area * u.x;
-    *sy += area * u.y;
-    *s2 += area * (u.xx + u.yy);
-}
-
 /* rho * |y - g|_inf^2 over the triangle (0, a, c) (relative coordinates),
  * which lies in one of the four wedges cut by the diagonals through g, so
  * that the weight is px^2 or py^2 all over it: its centroid says which. */
@@ -98,21 +85,49 @@ static realv crossing(realv ua, realv ub)
     return select((realv)0.0, ua / den, cross);
 }
 
-/* The L-inf energy of one fan triangle: split at the crossings of edge a-b
- * with the diagonals x = y and x = -y (at most one each), then three wedge
- * triangles, the unused ones of zero area. */
-static void fan_linf(realv gx, realv gy, realv ax, realv ay, realv bx,
-                     realv by, realv *einf, realv *rmin)
+/* Accumulates one fan triangle (g, g + a, g + b): mass, first moment
+ * relative to g and the L2 energy about g, and with want_linf the L-inf
+ * energy, as the serial path does it: a triangle that no diagonal x = +-y
+ * through g cuts lies in one sector and takes its energy from its own sums;
+ * a cut one is split at the crossings of edge a-b with the diagonals (at
+ * most one each) into wedge triangles integrated anew.  Lanes step
+ * together, so the wedges are integrated when some lane is cut (the piece
+ * before the first crossing only when some lane has two crossings), and
+ * every lane takes exactly what its own triangle needs (the others' terms
+ * are masked to +0), so a cell's sums do not depend on the other cells of
+ * its block.  A fan triangle then costs one triangle integration, plus two
+ * when some lane of its block is cut (three with two crossings), instead
+ * of four always: L-inf cells of the cross field, 14 vertices, 1231 -> 665
+ * ns a cell (1 unit, 1e6 cells). */
+static void fan(realv gx, realv gy, realv ax, realv ay, realv bx, realv by,
+                realv *m, realv *sx, realv *sy, realv *s2, realv *einf,
+                realv *rmin, int want_linf)
 {
+    realv area = 0.5 * (ax * by - ay * bx);
+    sums u = tri_sums(gx, gy, ax, ay, bx, by, rmin);
+    *m += area * u.m;
+    *sx += area * u.x;
+    *sy += area * u.y;
+    *s2 += area * (u.xx + u.yy);
+    if (!want_linf) return;
     realv t1 = crossing(ax - ay, bx - by);
     realv t2 = crossing(ax + ay, bx + by);
     realv lo = fmin(t1, t2), hi = fmax(t1, t2);
+    maskv cut = isgreater(hi, (realv)0.0);
+    maskv xw = isgreaterequal(fabs(ax + bx), fabs(ay + by));
+    *einf += select(area * select(u.yy, u.xx, xw), (realv)0.0, cut);
+    if (!any(cut)) return;
     realv dx = bx - ax, dy = by - ay;
     realv p1x = ax + lo * dx, p1y = ay + lo * dy;
     realv p2x = ax + hi * dx, p2y = ay + hi * dy;
-    *einf += wedge_linf(gx, gy, ax, ay, p1x, p1y, rmin);
-    *einf += wedge_linf(gx, gy, p1x, p1y, p2x, p2y, rmin);
-    *einf += wedge_linf(gx, gy, p2x, p2y, bx, by, rmin);
+    maskv two = isgreater(lo, (realv)0.0);
+    if (any(two))
+        *einf += select((realv)0.0,
+                        wedge_linf(gx, gy, ax, ay, p1x, p1y, rmin), two);
+    *einf += select((realv)0.0,
+                    wedge_linf(gx, gy, p1x, p1y, p2x, p2y, rmin), cut);
+    *einf += select((realv)0.0, wedge_linf(gx, gy, p2x, p2y, bx, by, rmin),
+                    cut);
 }
 
 /* Lane j of the result is p[i.sj]: a gather written out, since OpenCL C
@@ -125,35 +140,31 @@ typedef uint8 uintv;
 #elif CVT_CL_W == 4
 typedef uint4 uintv;
 #define GATHER(p, i) ((realv)((p)[(i).s0], (p)[(i).s1], (p)[(i).s2], (p)[(i).s3]))
+#elif CVT_CL_W == 2
+typedef uint2 uintv;
+#define GATHER(p, i) ((realv)((p)[(i).s0], (p)[(i).s1]))
 #else
-#error "CVT_CL_W must be 4 or 8"
+#error "CVT_CL_W must be 2, 4 or 8"
 #endif
 
-__kernel void cvt_moments(__global const uint *start,
-                          __global const double *vx,
-                          __global const double *vy,
-                          __global const double *gen,
-                          __global const uint *lane_cell,
-                          __global double *mass, __global double *mx,
-                          __global double *my, __global double *e2,
-                          __global double *einf, __global uint *bad_cell,
-                          uint n_blocks, int want_linf)
+/* The cells of one block: lane j integrates cell cell[j] (CVT_CL_NO_CELL
+ * for a padding lane, which borrows lane 0's generator so that every value
+ * stays finite; lane 0 always holds a cell). */
+static void block_moments(__global const uint *start, __global const double *vx,
+                          __global const double *vy, __global const double *gen,
+                          const uint *cell, __global double *mass,
+                          __global double *mx, __global double *my,
+                          __global double *e2, __global double *einf,
+                          __global uint *bad_cell, int want_linf)
 {
-    uint b = (uint)get_global_id(0);
-    if (b >= n_blocks) return;
-
-    /* Lane 0 of every block holds a cell (the host packs blocks densely);
-     * padding lanes borrow its generator so that every value stays finite.
-     * An empty cell reads vertex 0, masked. */
-    uint cell[CVT_CL_W], firsts[CVT_CL_W], counts[CVT_CL_W];
+    uint firsts[CVT_CL_W], counts[CVT_CL_W];
     double gxs[CVT_CL_W], gys[CVT_CL_W];
-    uint c0 = lane_cell[CVT_CL_W * b], maxv = 0;
+    uint c0 = cell[0], maxv = 0;
     for (int j = 0; j < CVT_CL_W; j++) {
-        uint c = lane_cell[CVT_CL_W * b + j];
+        uint c = cell[j];
         uint cc = c == CVT_CL_NO_CELL ? c0 : c;
         uint s = start[cc];
         uint n = c == CVT_CL_NO_CELL ? 0u : start[cc + 1] - s;
-        cell[j] = c;
         firsts[j] = n ? s : 0u; /* an empty cell's s may be one past the end */
         counts[j] = n;
         gxs[j] = gen[2 * cc];
@@ -173,10 +184,16 @@ __kernel void cvt_moments(__global const uint *start,
     for (uint k = 0; k < maxv; k++) {
         uintv nx = (uintv)(k + 1);
         uintv idx = first + select((uintv)0, nx, nx < count);
-        realv bx = select((realv)0.0, GATHER(vx, idx) - gx, live);
-        realv by = select((realv)0.0, GATHER(vy, idx) - gy, live);
-        fan_l2(gx, gy, ax, ay, bx, by, &m, &sx, &sy, &s2, &rmin);
-        if (want_linf) fan_linf(gx, gy, ax, ay, bx, by, &sinf, &rmin);
+        /* past its last triangle a lane integrates (0, 0, 0): area +-0
+         * exactly, so padding leaves every sum's bits as they are */
+        maskv on = CVT_CAT(convert_long, CVT_CL_W)((uintv)k < count);
+        on = on != (maskv)0;
+        ax = select((realv)0.0, ax, on);
+        ay = select((realv)0.0, ay, on);
+        realv bx = select((realv)0.0, GATHER(vx, idx) - gx, on);
+        realv by = select((realv)0.0, GATHER(vy, idx) - gy, on);
+        fan(gx, gy, ax, ay, bx, by, &m, &sx, &sy, &s2, &sinf, &rmin,
+            want_linf);
         ax = bx;
         ay = by;
     }
@@ -207,4 +224,53 @@ __kernel void cvt_moments(__global const uint *start,
         for (int j = 0; j < CVT_CL_W; j++)
             if (bl[j]) atomic_min(bad_cell, cell[j]);
     }
+}
+
+/* One work-item takes the CVT_CL_GROUP consecutive cells from
+ * CVT_CL_GROUP * id (fewer at the end), orders them by vertex count (a
+ * stable counting sort, counts of CVT_CL_KEYS - 1 and more sharing the last
+ * key) when `sort` is set, and integrates them in blocks of CVT_CL_W lanes
+ * in that order, so that the lanes of a block mostly have as many fan
+ * triangles.  The order never changes a cell's sums, only the padding;
+ * being a function of the cells alone, it is also the same on any number
+ * of compute units. */
+__kernel void cvt_moments(__global const uint *start,
+                          __global const double *vx,
+                          __global const double *vy,
+                          __global const double *gen,
+                          __global double *mass, __global double *mx,
+                          __global double *my, __global double *e2,
+                          __global double *einf, __global uint *bad_cell,
+                          uint n_cells, int want_linf, int sort)
+{
+    uint base = (uint)get_global_id(0) * CVT_CL_GROUP;
+    if (base >= n_cells) return;
+    uint len = min((uint)CVT_CL_GROUP, n_cells - base);
+    uint order[CVT_CL_GROUP + CVT_CL_W];
+    if (sort) {
+        uchar key[CVT_CL_GROUP];
+        uint pos[CVT_CL_KEYS];
+        for (int k = 0; k < CVT_CL_KEYS; k++) pos[k] = 0;
+        uint kmax = 0;
+        for (uint i = 0; i < len; i++) {
+            uint n = start[base + i + 1] - start[base + i];
+            uint k = min(n, (uint)CVT_CL_KEYS - 1);
+            key[i] = (uchar)k;
+            pos[k]++;
+            kmax = max(kmax, k);
+        }
+        uint sum = 0;
+        for (uint k = 0; k <= kmax; k++) {
+            uint h = pos[k];
+            pos[k] = sum;
+            sum += h;
+        }
+        for (uint i = 0; i < len; i++) order[pos[key[i]]++] = base + i;
+    } else {
+        for (uint i = 0; i < len; i++) order[i] = base + i;
+    }
+    for (uint i = len; i < len + CVT_CL_W; i++) order[i] = CVT_CL_NO_CELL;
+    for (uint b = 0; b < len; b += CVT_CL_W)
+        block_moments(start, vx, vy, gen, order + b, mass, mx, my, e2, einf,
+                      bad_cell, want_linf);
 }
