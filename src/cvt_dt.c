@@ -185,17 +185,45 @@ static uint32_t hilbert_key(const uint16_t *tab, uint32_t x, uint32_t y, int lev
     return d;
 }
 
+/* Round of a point in the L2 insertion order, 0..3, from a hash of its
+ * coordinates: 3 for 7/8 of the points, 2 for 7/64, and so on.  A hash of
+ * the position rather than of the index puts equal points in the same round
+ * (-0.0 + 0.0 is +0.0), so that duplicates still meet in index order. */
+static uint32_t brio_round(double x, double y)
+{
+    uint64_t bx, by;
+    x += 0.0, y += 0.0;
+    memcpy(&bx, &x, sizeof bx);
+    memcpy(&by, &y, sizeof by);
+    uint64_t z = (bx * 0x9e3779b97f4a7c15u) ^ by;
+    z ^= z >> 31;
+    z *= 0xbf58476d1ce4e5b9u;
+    z ^= z >> 29;
+    uint32_t u = (uint32_t)(z >> 32);
+    return u >= 1u << 29 ? 3u : u >= 1u << 26 ? 2u : u >= 1u << 23 ? 1u : 0u;
+}
+
 /* Sorts the points along a Hilbert curve over their bounding box, on a grid
  * just fine enough to separate them (2^L cells a side, 4^L > 16 n): keys
  * (hilbert << 32 | index) radix-sorted on the upper half, stable, so equal
- * keys stay in index order and the order is deterministic.  The keys live in
- * the triangle arrays, which are empty until insertion starts. */
+ * keys stay in index order and the order is deterministic.  In L2 the
+ * points go in rounds (brio_round; a biased randomized insertion order,
+ * Amenta, Choi and Rote 2003), each along the curve: the round is the key's
+ * top part.  Every round after the first lands on a triangulation that
+ * already spans the whole set coarsely, so a point's cavity is that of a
+ * random insertion (about 4 triangles); a single pass along the curve
+ * instead inserts at the edge of the filled part, where long triangles
+ * reach across the empty rest, and cavities are half as large again.  The
+ * L-inf triangulation depends on the insertion order (it is not unique), so
+ * it keeps the single pass.  The keys live in the triangle arrays, which
+ * are empty until insertion starts. */
 static void hilbert_sort(cvt_dt *dt, size_t n, double x0, double y0, double x1,
                          double y1)
 {
     uint64_t *k = (uint64_t *)(void *)dt->tri_adj, *t = k + n;
+    int rb = dt->norm == CVT_NORM_L2 ? 2 : 0; /* bits of the round */
     int levels = 4;
-    while (levels < 16 && ((size_t)1 << (2 * levels)) < 16 * n) levels++;
+    while (2 * levels + rb < 32 && ((size_t)1 << (2 * levels)) < 16 * n) levels++;
     double w = x1 - x0, h = y1 - y0, s = w > h ? w : h;
     double cells = (double)(1u << levels) - 1.0;
     double scale = s > 0 ? cells / s : 0.0;
@@ -206,29 +234,40 @@ static void hilbert_sort(cvt_dt *dt, size_t n, double x0, double y0, double x1,
     hilbert_table(tab);
     int l4 = (levels + 3) & ~3, pad = l4 - levels;
     for (size_t i = 0; i < n; i++) {
-        double fx = (dt->xy[2 * i] - x0) * scale, fy = (dt->xy[2 * i + 1] - y0) * scale;
+        double x = dt->xy[2 * i], y = dt->xy[2 * i + 1];
+        double fx = (x - x0) * scale, fy = (y - y0) * scale;
         uint32_t ix = fx >= cells ? (uint32_t)cells : (uint32_t)fx;
         uint32_t iy = fy >= cells ? (uint32_t)cells : (uint32_t)fy;
         uint32_t key = hilbert_key(tab, ix << pad, iy << pad, l4) >> (2 * pad);
+        if (rb) key |= brio_round(x, y) << (2 * levels);
         k[i] = ((uint64_t)key << 32) | (uint64_t)i;
     }
-    enum { BITS = 12, B = 1 << BITS };
-    size_t cnt[B];
-    for (int shift = 32; shift < 32 + 2 * levels; shift += BITS) {
+    /* LSD radix sort on the upper half, in as few passes of at most 13
+     * bits as the key length allows; the last pass writes the order */
+    enum { BITS = 13, B = 1 << BITS };
+    uint32_t cnt[B];
+    int total = 2 * levels + rb, passes = (total + BITS - 1) / BITS;
+    int digit = (total + passes - 1) / passes;
+    uint64_t mask = ((uint64_t)1 << digit) - 1;
+    for (int p = 0, shift = 32; p < passes; p++, shift += digit) {
         memset(cnt, 0, sizeof cnt);
-        for (size_t i = 0; i < n; i++) cnt[(k[i] >> shift) & (B - 1)]++;
-        size_t sum = 0;
+        for (size_t i = 0; i < n; i++) cnt[(k[i] >> shift) & mask]++;
+        uint32_t sum = 0;
         for (int b = 0; b < B; b++) {
-            size_t c = cnt[b];
+            uint32_t c = cnt[b];
             cnt[b] = sum;
             sum += c;
         }
-        for (size_t i = 0; i < n; i++) t[cnt[(k[i] >> shift) & (B - 1)]++] = k[i];
+        if (p == passes - 1) {
+            for (size_t i = 0; i < n; i++)
+                dt->order[cnt[(k[i] >> shift) & mask]++] = (cvt_idx)(k[i] & 0xffffffffu);
+            break;
+        }
+        for (size_t i = 0; i < n; i++) t[cnt[(k[i] >> shift) & mask]++] = k[i];
         uint64_t *sw = k;
         k = t;
         t = sw;
     }
-    for (size_t i = 0; i < n; i++) dt->order[i] = (cvt_idx)(k[i] & 0xffffffffu);
 }
 
 /* ------------------------------------------------------------------ */
