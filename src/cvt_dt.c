@@ -364,6 +364,29 @@ static inline int conflict(cvt_dt *dt, cvt_idx t, cvt_idx ip)
 /* ------------------------------------------------------------------ */
 /* point location */
 
+/* Start of the walk in an L2 build: t is a triangle of the fan of the point
+ * c inserted last, c at local 2 (every triangle around c is then one of the
+ * fan).  Turns around c to the triangle whose angle at c holds the
+ * direction to p, with plain floating-point signs: only the starting point
+ * depends on them, the walk after it is exact.  The fan of a hull vertex
+ * holds ghosts, whose NaN coordinates (see insert_all) stop the turn. */
+static cvt_idx turn_to(const cvt_dt *dt, cvt_idx t, const double *p)
+{
+    const double *c = P(dt, dt->tri_v[3 * (size_t)t + 2]);
+    double dx = p[0] - c[0], dy = p[1] - c[1];
+    for (int s = 0; s < 12; s++) {
+        const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+        const double *a = P(dt, v[0]), *b = P(dt, v[1]);
+        if ((b[0] - c[0]) * dy - (b[1] - c[1]) * dx > 0) /* left of c -> b */
+            t = dt->tri_adj[3 * (size_t)t];
+        else if ((a[0] - c[0]) * dy - (a[1] - c[1]) * dx < 0) /* right of c -> a */
+            t = dt->tri_adj[3 * (size_t)t + 1];
+        else
+            break;
+    }
+    return t;
+}
+
 /* Finds a triangle that contains p (closed) or, when p is outside the hull,
  * a ghost triangle in conflict with it.  Returns CVT_NONE only on an
  * internal failure. */
@@ -580,7 +603,9 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
                                uint32_t *rnd)
 {
     int zero;
-    cvt_idx t0 = locate(dt, *hint, ip, rnd, &zero);
+    cvt_idx start = *hint;
+    if (dt->norm == CVT_NORM_L2 && dt->cur == dt->ipts) start = turn_to(dt, start, P(dt, ip));
+    cvt_idx t0 = locate(dt, start, ip, rnd, &zero);
     CVT_ASSERT(t0 != CVT_NONE);
     const double *p = P(dt, ip);
     if (!is_ghost(dt, t0)) {
