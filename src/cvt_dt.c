@@ -597,6 +597,75 @@ static cvt_status reserve_bnd(cvt_dt *dt, size_t m)
     return cvt_grow(dt->alloc, (void **)&dt->bnd, &dt->cap_bnd, 8 * m + 64, sizeof(cvt_idx));
 }
 
+/* The search over neighbours of insert_point for L2, written out: the
+ * structure's pointers and counters in locals (stores into the triangle
+ * arrays would otherwise make the compiler reload them at every step), the
+ * three edges of a triangle unrolled, and room on the stacks checked once a
+ * triangle.  st[0..*k) holds the located triangle(s), marked; on return
+ * st[0..*k) is the cavity and bnd[0..*m) its boundary. */
+static cvt_status cavity_l2(cvt_dt *dt, cvt_idx ip, size_t *pk, size_t *pm)
+{
+    cvt_idx *tv = dt->tri_v;
+    const cvt_idx *ta = dt->tri_adj;
+    const double *cur = dt->cur;
+    /* on the insertion copy a ghost fails the filter (NaN), see conflict */
+    const int nan_inf = cur == dt->ipts;
+    const cvt_idx inf = CVT_DT_INF(dt);
+    const double *p = cur + 2 * (size_t)ip;
+    cvt_idx *st = dt->stack;
+    bedge *bnd = (bedge *)(void *)dt->bnd;
+    size_t k = *pk, m = 0;
+    uint64_t n_inc = 0;
+    for (size_t top = 0; top < k; top++) {
+        if (k + 4 >= dt->cap_stack) {
+            CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
+            st = dt->stack;
+        }
+        if (4 * (m + 3) > dt->cap_bnd) {
+            CVT_TRY(reserve_bnd(dt, 2 * m + 16));
+            bnd = (bedge *)(void *)dt->bnd;
+        }
+        cvt_idx t = st[top];
+        const cvt_idx *adj = ta + 3 * (size_t)t;
+        cvt_idx v0 = tv[3 * (size_t)t] & ~MARK, v1 = tv[3 * (size_t)t + 1],
+                v2 = tv[3 * (size_t)t + 2];
+        /* edge i of t runs from a to b */
+#define CAVITY_EDGE(i, a, b)                                                          \
+    do {                                                                              \
+        cvt_idx nb = adj[i];                                                          \
+        cvt_idx *w = tv + 3 * (size_t)nb;                                             \
+        if (w[0] & MARK) break;                                                       \
+        int s = 0;                                                                    \
+        if (nan_inf || (w[0] != inf && w[1] != inf && w[2] != inf))                   \
+            s = cvt_incircle_filter(cur + 2 * (size_t)w[0], cur + 2 * (size_t)w[1],   \
+                                    cur + 2 * (size_t)w[2], p);                       \
+        if (CVT_PRED_LIKELY(s != 0))                                                  \
+            n_inc++;                                                                  \
+        else                                                                          \
+            s = conflict_slow(dt, nb, ip) ? 1 : -1;                                   \
+        if (s > 0) {                                                                  \
+            w[0] |= MARK;                                                             \
+            st[k++] = nb;                                                             \
+            break;                                                                    \
+        }                                                                             \
+        const cvt_idx *na = ta + 3 * (size_t)nb;                                      \
+        bnd[m].u = (a);                                                               \
+        bnd[m].v = (b);                                                               \
+        bnd[m].outer = nb;                                                            \
+        bnd[m].oe = na[0] == t ? 0 : na[1] == t ? 1 : 2;                              \
+        m++;                                                                          \
+    } while (0)
+        CAVITY_EDGE(0, v1, v2);
+        CAVITY_EDGE(1, v2, v0);
+        CAVITY_EDGE(2, v0, v1);
+#undef CAVITY_EDGE
+    }
+    dt->stats.pred.incircle += n_inc;
+    *pk = k;
+    *pm = m;
+    return CVT_OK;
+}
+
 /* Inserts point ip.  *hint: a triangle to start the walk from; receives one
  * of the new triangles. */
 static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
@@ -647,7 +716,12 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
     }
     /* search over neighbours; the cavity list doubles as the work list, and
      * the boundary is recorded as it is met */
-    for (size_t top = 0; top < k; top++) {
+    if (dt->norm == CVT_NORM_L2) {
+        CVT_TRY(cavity_l2(dt, ip, &k, &m));
+        st = dt->stack;
+        bnd = (bedge *)(void *)dt->bnd;
+    }
+    for (size_t top = dt->norm == CVT_NORM_L2 ? k : 0; top < k; top++) {
         cvt_idx t = st[top];
         const cvt_idx *adj = dt->tri_adj + 3 * (size_t)t;
         for (int i = 0; i < 3; i++) {
