@@ -758,7 +758,7 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
     /* new triangles: reuse the cavity's slots, then free slots (left by
      * vertex removal in a rebuild), then append */
     size_t base = dt->n_tri + dt->n_ghost, appended = 0;
-    CVT_TRY(reserve_tri(dt, base + (m - k), 0));
+    if (base + (m - k) + 1 > dt->cap_tri) CVT_TRY(reserve_tri(dt, base + (m - k), 0));
     if (m + 4 >= dt->cap_stack) {
         CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
         st = dt->stack;
@@ -766,22 +766,22 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
     for (size_t e = k; e < m; e++)
         st[e] = dt->n_free ? pop_free(dt) : (cvt_idx)(base + appended++);
     cvt_idx T = 0;
+    cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj, *fo = dt->first_of;
     for (size_t e = 0; e < m; e++) {
         T = st[e];
-        cvt_idx *v = dt->tri_v + 3 * (size_t)T;
-        cvt_idx *adj = dt->tri_adj + 3 * (size_t)T;
+        cvt_idx *v = tv + 3 * (size_t)T;
         v[0] = bnd[e].u;
         v[1] = bnd[e].v;
         v[2] = ip;
-        adj[2] = bnd[e].outer;
-        dt->tri_adj[3 * (size_t)bnd[e].outer + bnd[e].oe] = T;
-        dt->first_of[bnd[e].u] = T;
+        ta[3 * (size_t)T + 2] = bnd[e].outer;
+        ta[3 * (size_t)bnd[e].outer + bnd[e].oe] = T;
+        fo[bnd[e].u] = T;
     }
     for (size_t e = 0; e < m; e++) {
         cvt_idx U = st[e];
-        cvt_idx N = dt->first_of[bnd[e].v];
-        dt->tri_adj[3 * (size_t)U + 0] = N;
-        dt->tri_adj[3 * (size_t)N + 1] = U;
+        cvt_idx N = fo[bnd[e].v];
+        ta[3 * (size_t)U + 0] = N;
+        ta[3 * (size_t)N + 1] = U;
     }
     /* triangle totals: the split into finite and ghost is settled at the end
      * of the build; keep the sum right meanwhile */
