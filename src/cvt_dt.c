@@ -233,15 +233,21 @@ static void hilbert_sort(cvt_dt *dt, size_t n, double x0, double y0, double x1,
     uint16_t tab[HILBERT_TAB];
     hilbert_table(tab);
     int l4 = (levels + 3) & ~3, pad = l4 - levels;
+    size_t fine = 0;
     for (size_t i = 0; i < n; i++) {
         double x = dt->xy[2 * i], y = dt->xy[2 * i + 1];
         double fx = (x - x0) * scale, fy = (y - y0) * scale;
         uint32_t ix = fx >= cells ? (uint32_t)cells : (uint32_t)fx;
         uint32_t iy = fy >= cells ? (uint32_t)cells : (uint32_t)fy;
         uint32_t key = hilbert_key(tab, ix << pad, iy << pad, l4) >> (2 * pad);
-        if (rb) key |= brio_round(x, y) << (2 * levels);
+        if (rb) {
+            uint32_t r = brio_round(x, y);
+            key |= r << (2 * levels);
+            fine += r == 3;
+        }
         k[i] = ((uint64_t)key << 32) | (uint64_t)i;
     }
+    dt->last_round = rb ? n - fine : 0;
     /* LSD radix sort on the upper half, in as few passes of at most 13
      * bits as the key length allows; the last pass writes the order */
     enum { BITS = 13, B = 1 << BITS };
@@ -758,7 +764,8 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
     /* new triangles: reuse the cavity's slots, then free slots (left by
      * vertex removal in a rebuild), then append */
     size_t base = dt->n_tri + dt->n_ghost, appended = 0;
-    if (base + (m - k) + 1 > dt->cap_tri) CVT_TRY(reserve_tri(dt, base + (m - k), 0));
+    size_t need = base + (m - k) + (dt->reuse_from ? k : 0); /* at most */
+    if (need + 1 > dt->cap_tri) CVT_TRY(reserve_tri(dt, need, 0));
     if (m + 4 >= dt->cap_stack) {
         CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
         st = dt->stack;
@@ -767,8 +774,14 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
         st[e] = dt->n_free ? pop_free(dt) : (cvt_idx)(base + appended++);
     cvt_idx T = 0;
     cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj, *fo = dt->first_of;
+    const size_t lo = dt->reuse_from;
     for (size_t e = 0; e < m; e++) {
         T = st[e];
+        if (T < lo) {
+            /* not reused (see insert_all, which left room for it) */
+            tv[3 * (size_t)T] = DEAD;
+            st[e] = T = (cvt_idx)(base + appended++);
+        }
         cvt_idx *v = tv + 3 * (size_t)T;
         v[0] = bnd[e].u;
         v[1] = bnd[e].v;
@@ -944,6 +957,54 @@ static void to_caller_ids(cvt_dt *dt)
     dt->ids = NULL;
 }
 
+/* Moves the triangle in slot src to the free slot dst and points its
+ * neighbours there (vertex hints are not kept during a build). */
+static void shift_tri(cvt_dt *dt, size_t src, size_t dst)
+{
+    cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
+    for (int i = 0; i < 3; i++) {
+        tv[3 * dst + i] = tv[3 * src + i];
+        cvt_idx nb = ta[3 * dst + i] = ta[3 * src + i];
+        cvt_idx *na = ta + 3 * (size_t)nb;
+        int j = na[0] == src ? 0 : na[1] == src ? 1 : 2;
+        na[j] = (cvt_idx)dst;
+    }
+}
+
+/* The triangles of the rounds before the last one lie in slots
+ * [0, reuse_from), which the last round did not reuse (see insert_all).
+ * The few of them that are left move to the front, and the gap after them
+ * is filled with the last triangles made, as one block, which keeps them
+ * side by side. */
+static cvt_status close_gap(cvt_dt *dt)
+{
+    size_t lo = dt->reuse_from, total = dt->n_tri + dt->n_ghost, j = 0;
+    for (size_t s = 0; s < lo; s++) {
+        if (dt->tri_v[3 * s] == DEAD) continue;
+        if (s != j) shift_tri(dt, s, j);
+        j++;
+    }
+    /* the block [src, total) goes to [j, lo), which holds only dead slots;
+     * links inside it are translated, and the few triangles beside it
+     * are pointed to the new slots */
+    size_t gap = lo - j, src = total - gap;
+    CVT_ASSERT(src >= lo);
+    cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj, delta = (cvt_idx)(src - j);
+    for (size_t q = 0; q < 3 * gap; q++) {
+        tv[3 * j + q] = tv[3 * src + q];
+        cvt_idx a = ta[3 * src + q];
+        if (a >= src) {
+            a -= delta;
+        } else {
+            cvt_idx *na = ta + 3 * (size_t)a, from = (cvt_idx)(src + q / 3);
+            na[na[0] == from ? 0 : na[1] == from ? 1 : 2] = from - delta;
+        }
+        ta[3 * j + q] = a;
+    }
+    dt->n_tri -= gap;
+    return CVT_OK;
+}
+
 /* Inserts every point in dt->order (already set). */
 static cvt_status insert_all(cvt_dt *dt)
 {
@@ -970,10 +1031,26 @@ static cvt_status insert_all(cvt_dt *dt)
     CVT_TRY(reserve_bnd(dt, 256));
     cvt_idx hint = 0;
     uint32_t rnd = 0x2545f491u;
-    for (size_t j = 0; j < n; j++) {
+    /* The last round of an L2 order (most of the points) makes its
+     * triangles in fresh slots, one after the other, rather than in the
+     * slots of the earlier rounds' triangles it replaces, which lie
+     * anywhere: the triangles of the result then lie in the order of the
+     * curve, neighbours close in memory (a rebuild, which reads them all in
+     * slot order, is about 15% faster).  This needs room for 2n - 2 slots
+     * after the earlier rounds' ones (cvt_dt_build reserves it). */
+    dt->reuse_from = 0;
+    cvt_status st = CVT_OK;
+    for (size_t j = 0; j < n && st == CVT_OK; j++) {
         if (j == used[0] || j == used[1] || j == used[2]) continue;
-        CVT_TRY(insert_point(dt, (cvt_idx)j, &hint, &rnd));
+        if (j == dt->last_round && j > 0 && 2 * j + 8 <= n) {
+            size_t s0 = dt->n_tri + dt->n_ghost;
+            if (s0 + 2 * n <= dt->cap_tri) dt->reuse_from = s0;
+        }
+        st = insert_point(dt, (cvt_idx)j, &hint, &rnd);
     }
+    if (st == CVT_OK && dt->reuse_from) st = close_gap(dt);
+    dt->reuse_from = 0;
+    CVT_TRY(st);
     compact(dt, 0);
     /* on the insertion copy, whose Hilbert order keeps a triangle's points
      * close in memory (the caller's order need not) */
@@ -1006,7 +1083,11 @@ cvt_status cvt_dt_build(cvt_dt *dt, const double *xy, size_t n)
     dt->cur = xy;
     dt->ids = NULL;
     reset_stats(dt, n);
-    CVT_TRY(reserve_tri(dt, 2 * n - 1, 1)); /* 2n - 2 and the spare */
+    /* 2n - 2 and the spare; in L2 also room for the slots of the rounds
+     * before the last (2 a point, and about 1/8 of the points; see
+     * insert_all) */
+    size_t extra = dt->norm == CVT_NORM_L2 ? n / 4 + n / 32 + 64 : 0;
+    CVT_TRY(reserve_tri(dt, 2 * n - 1 + extra, 1));
     double t0 = cvt_now();
     hilbert_sort(dt, n, box[0], box[1], box[2], box[3]);
     dt->stats.t_sort = cvt_now() - t0;

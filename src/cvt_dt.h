@@ -74,6 +74,9 @@ typedef struct cvt_dt {
     cvt_idx *rm;              /* rebuild: removed vertices and a neighbour */
     size_t cap_rm, n_free;
     cvt_idx free_head;        /* n_free dead slots, linked through tri_v */
+    size_t last_round;        /* insertion index where the last round of
+                                 the order starts (see hilbert_sort) */
+    size_t reuse_from;        /* insertion reuses only slots from here on */
     int keep_hints;           /* insertion maintains vert_tri */
     int hull_touched;         /* an insertion changed a ghost */
     const double *cur;        /* coordinates the predicates read */
