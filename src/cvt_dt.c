@@ -640,26 +640,28 @@ static cvt_status cavity_l2(cvt_dt *dt, cvt_idx ip, size_t *pk, size_t *pm)
     do {                                                                              \
         cvt_idx nb = adj[i];                                                          \
         cvt_idx *w = tv + 3 * (size_t)nb;                                             \
-        if (w[0] & MARK) break;                                                       \
+        cvt_idx w0 = w[0];                                                            \
+        if (w0 & MARK) break;                                                         \
         int s = 0;                                                                    \
-        if (nan_inf || (w[0] != inf && w[1] != inf && w[2] != inf))                   \
-            s = cvt_incircle_filter(cur + 2 * (size_t)w[0], cur + 2 * (size_t)w[1],   \
+        if (nan_inf || (w0 != inf && w[1] != inf && w[2] != inf))                     \
+            s = cvt_incircle_filter(cur + 2 * (size_t)w0, cur + 2 * (size_t)w[1],     \
                                     cur + 2 * (size_t)w[2], p);                       \
         if (CVT_PRED_LIKELY(s != 0))                                                  \
             n_inc++;                                                                  \
         else                                                                          \
             s = conflict_slow(dt, nb, ip) ? 1 : -1;                                   \
-        if (s > 0) {                                                                  \
-            w[0] |= MARK;                                                             \
-            st[k++] = nb;                                                             \
-            break;                                                                    \
-        }                                                                             \
+        /* both outcomes written, one kept: the answer is a coin toss for   \
+         * the branch predictor */                                                    \
+        cvt_idx c = (cvt_idx)(s > 0);                                                 \
+        w[0] = w0 | (c << 31);                                                        \
+        st[k] = nb;                                                                   \
+        k += c;                                                                       \
         const cvt_idx *na = ta + 3 * (size_t)nb;                                      \
         bnd[m].u = (a);                                                               \
         bnd[m].v = (b);                                                               \
         bnd[m].outer = nb;                                                            \
-        bnd[m].oe = na[0] == t ? 0 : na[1] == t ? 1 : 2;                              \
-        m++;                                                                          \
+        bnd[m].oe = (cvt_idx)(na[1] == t) + 2 * (cvt_idx)(na[2] == t);                \
+        m += 1 - c;                                                                   \
     } while (0)
         CAVITY_EDGE(0, v1, v2);
         CAVITY_EDGE(1, v2, v0);
