@@ -911,7 +911,7 @@ static cvt_status seed(cvt_dt *dt, size_t n, size_t used[3])
 static cvt_status validate(const double *xy, size_t n, double box[4])
 {
     if (n < 3 || n >= (size_t)INT32_MAX) return CVT_ERR_INPUT;
-    double x0 = xy[0], y0 = xy[1], x1 = x0, y1 = y0;
+    double x0 = xy[0], y0 = xy[1], x1 = x0, y1 = y0, tiny = INFINITY;
     for (size_t i = 0; i < n; i++) {
         double x = xy[2 * i], y = xy[2 * i + 1];
         if (!isfinite(x) || !isfinite(y)) return CVT_ERR_INPUT;
@@ -919,17 +919,16 @@ static cvt_status validate(const double *xy, size_t n, double box[4])
         if (x > x1) x1 = x;
         if (y < y0) y0 = y;
         if (y > y1) y1 = y;
+        double ax = fabs(x), ay = fabs(y); /* the smallest nonzero magnitude */
+        if (ax != 0 && ax < tiny) tiny = ax;
+        if (ay != 0 && ay < tiny) tiny = ay;
     }
     /* The exact predicates stay exact while the differences they see span
      * at most ~2^500 (cvt_pred.c): beyond that, products underflow.  A
      * nonzero coordinate 2^400 times smaller than the largest one (say 1e-300
      * next to 1) is therefore refused rather than triangulated wrongly. */
     double big = fmax(fmax(fabs(x0), fabs(x1)), fmax(fabs(y0), fabs(y1)));
-    double small = ldexp(big, -400);
-    for (size_t i = 0; i < 2 * n; i++) {
-        double a = fabs(xy[i]);
-        if (a != 0 && a < small) return CVT_ERR_INPUT;
-    }
+    if (tiny < ldexp(big, -400)) return CVT_ERR_INPUT;
     box[0] = x0, box[1] = y0, box[2] = x1, box[3] = y1;
     return CVT_OK;
 }
