@@ -374,21 +374,35 @@ static inline int conflict(cvt_dt *dt, cvt_idx t, cvt_idx ip)
  * c inserted last, c at local 2 (every triangle around c is then one of the
  * fan).  Turns around c to the triangle whose angle at c holds the
  * direction to p, with plain floating-point signs: only the starting point
- * depends on them, the walk after it is exact.  The fan of a hull vertex
- * holds ghosts, whose NaN coordinates (see insert_all) stop the turn. */
-static cvt_idx turn_to(const cvt_dt *dt, cvt_idx t, const double *p)
+ * depends on them.  The fan of a hull vertex holds ghosts, whose NaN
+ * coordinates (see insert_all) stop the turn.  *inside = 1 when the signs
+ * at the last triangle are certain by the error bound of
+ * cvt_orient2d_filter (the same products: orient2d(b, p, c) and
+ * orient2d(a, p, c)) and c is its local 2: p then lies strictly inside its
+ * two edges through c. */
+static cvt_idx turn_to(const cvt_dt *dt, cvt_idx t, const double *p, int *inside)
 {
-    const double *c = P(dt, dt->tri_v[3 * (size_t)t + 2]);
+    cvt_idx ic = dt->tri_v[3 * (size_t)t + 2];
+    const double *c = P(dt, ic);
     double dx = p[0] - c[0], dy = p[1] - c[1];
+    *inside = 0;
     for (int s = 0; s < 12; s++) {
         const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
         const double *a = P(dt, v[0]), *b = P(dt, v[1]);
-        if ((b[0] - c[0]) * dy - (b[1] - c[1]) * dx > 0) /* left of c -> b */
+        double lb = (b[0] - c[0]) * dy, rb = (b[1] - c[1]) * dx;
+        if (lb - rb > 0) { /* left of c -> b */
             t = dt->tri_adj[3 * (size_t)t];
-        else if ((a[0] - c[0]) * dy - (a[1] - c[1]) * dx < 0) /* right of c -> a */
+            continue;
+        }
+        double la = (a[0] - c[0]) * dy, ra = (a[1] - c[1]) * dx;
+        if (la - ra < 0) { /* right of c -> a */
             t = dt->tri_adj[3 * (size_t)t + 1];
-        else
-            break;
+            continue;
+        }
+        double pb = fabs(lb) + fabs(rb), pa = fabs(la) + fabs(ra);
+        *inside = v[2] == ic && rb - lb > CVT_ORIENT_ERR * pb && la - ra > CVT_ORIENT_ERR * pa &&
+                  pb >= 0x1p-1010 && pa >= 0x1p-1010;
+        break;
     }
     return t;
 }
@@ -679,12 +693,24 @@ static cvt_status cavity_l2(cvt_dt *dt, cvt_idx ip, size_t *pk, size_t *pm)
 static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
                                uint32_t *rnd)
 {
-    int zero;
-    cvt_idx start = *hint;
-    if (dt->norm == CVT_NORM_L2 && dt->cur == dt->ipts) start = turn_to(dt, start, P(dt, ip));
-    cvt_idx t0 = locate(dt, start, ip, rnd, &zero);
-    CVT_ASSERT(t0 != CVT_NONE);
+    int zero = -1;
+    cvt_idx start = *hint, t0 = CVT_NONE;
     const double *p = P(dt, ip);
+    if (dt->norm == CVT_NORM_L2 && dt->cur == dt->ipts) {
+        int inside;
+        start = turn_to(dt, start, p, &inside);
+        if (inside) {
+            /* only the third edge is left to test */
+            const cvt_idx *v = dt->tri_v + 3 * (size_t)start;
+            dt->stats.walk_steps++;
+            if (cvt_orient2d(P(dt, v[0]), P(dt, v[1]), p, &dt->stats.pred) >= 0)
+                t0 = start;
+            else
+                start = dt->tri_adj[3 * (size_t)start + 2];
+        }
+    }
+    if (t0 == CVT_NONE) t0 = locate(dt, start, ip, rnd, &zero);
+    CVT_ASSERT(t0 != CVT_NONE);
     if (!is_ghost(dt, t0)) {
         const cvt_idx *v = dt->tri_v + 3 * (size_t)t0;
         for (int i = 0; i < 3; i++) {
