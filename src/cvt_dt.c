@@ -623,19 +623,27 @@ static cvt_status reserve_bnd(cvt_dt *dt, size_t m)
  * three edges of a triangle unrolled, and room on the stacks checked once a
  * triangle.  st[0..*k) holds the located triangle(s), marked; on return
  * st[0..*k) is the cavity and bnd[0..*m) its boundary. */
-static cvt_status cavity_l2(cvt_dt *dt, cvt_idx ip, size_t *pk, size_t *pm)
+#if defined(__GNUC__) || defined(__clang__)
+#define ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define ALWAYS_INLINE inline
+#endif
+
+/* nan_inf: the points are the insertion copy, where a ghost fails the
+ * filter (NaN, see conflict) and needs no test of its own; a constant, so
+ * that each case gets its own copy. */
+static ALWAYS_INLINE cvt_status cavity_l2_(cvt_dt *dt, cvt_idx ip, size_t *pk,
+                                           size_t *pm, const int nan_inf)
 {
     cvt_idx *tv = dt->tri_v;
     const cvt_idx *ta = dt->tri_adj;
     const double *cur = dt->cur;
-    /* on the insertion copy a ghost fails the filter (NaN), see conflict */
-    const int nan_inf = cur == dt->ipts;
     const cvt_idx inf = CVT_DT_INF(dt);
     const double *p = cur + 2 * (size_t)ip;
     cvt_idx *st = dt->stack;
     bedge *bnd = (bedge *)(void *)dt->bnd;
-    size_t k = *pk, m = 0;
-    uint64_t n_inc = 0;
+    size_t k = *pk, m = 0, k0 = k;
+    uint64_t n_slow = 0; /* tests the filter left to conflict_slow */
     for (size_t top = 0; top < k; top++) {
         if (k + 4 >= dt->cap_stack) {
             CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
@@ -660,10 +668,10 @@ static cvt_status cavity_l2(cvt_dt *dt, cvt_idx ip, size_t *pk, size_t *pm)
         if (nan_inf || (w0 != inf && w[1] != inf && w[2] != inf))                     \
             s = cvt_incircle_filter(cur + 2 * (size_t)w0, cur + 2 * (size_t)w[1],     \
                                     cur + 2 * (size_t)w[2], p);                       \
-        if (CVT_PRED_LIKELY(s != 0))                                                  \
-            n_inc++;                                                                  \
-        else                                                                          \
+        if (CVT_PRED_UNLIKELY(s == 0)) {                                              \
+            n_slow++;                                                                 \
             s = conflict_slow(dt, nb, ip) ? 1 : -1;                                   \
+        }                                                                             \
         /* both outcomes written, one kept: the answer is a coin toss for   \
          * the branch predictor */                                                    \
         cvt_idx c = (cvt_idx)(s > 0);                                                 \
@@ -682,10 +690,18 @@ static cvt_status cavity_l2(cvt_dt *dt, cvt_idx ip, size_t *pk, size_t *pm)
         CAVITY_EDGE(2, v0, v1);
 #undef CAVITY_EDGE
     }
-    dt->stats.pred.incircle += n_inc;
+    /* every test pushed a triangle or recorded an edge; conflict_slow
+     * counts its own */
+    dt->stats.pred.incircle += (k - k0) + m - n_slow;
     *pk = k;
     *pm = m;
     return CVT_OK;
+}
+
+static cvt_status cavity_l2(cvt_dt *dt, cvt_idx ip, size_t *pk, size_t *pm)
+{
+    if (dt->cur == dt->ipts) return cavity_l2_(dt, ip, pk, pm, 1);
+    return cavity_l2_(dt, ip, pk, pm, 0);
 }
 
 /* Inserts point ip.  *hint: a triangle to start the walk from; receives one

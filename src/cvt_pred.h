@@ -35,8 +35,10 @@ typedef struct cvt_pred_counts {
  * Makefile's CFLAGS), which the error bounds below depend on. */
 #if defined(__GNUC__) || defined(__clang__)
 #define CVT_PRED_LIKELY(x) __builtin_expect(!!(x), 1)
+#define CVT_PRED_UNLIKELY(x) __builtin_expect(!!(x), 0)
 #else
 #define CVT_PRED_LIKELY(x) (x)
+#define CVT_PRED_UNLIKELY(x) (x)
 #endif
 
 /* Shewchuk's ccwerrboundA and iccerrboundA, (3 + 16 eps) eps and
