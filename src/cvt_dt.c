@@ -3,7 +3,9 @@
  *
  * Insertion of point p:
  *   1. locate: a visibility walk from the last triangle made (points arrive
- *      in Hilbert order, so it is a few steps away).  The edge tested first
+ *      in Hilbert order, so it is a few steps away; in an L2 build the walk
+ *      starts from the triangle of the last fan that faces the point, see
+ *      turn_to, and mostly ends there).  The edge tested first
  *      rotates pseudo-randomly, which makes the walk terminate on any
  *      triangulation (an L-inf one need not be Delaunay in the L2 sense); a
  *      step bound with a linear scan behind it guards against the worst case.
@@ -50,7 +52,7 @@ typedef struct bedge {
 } bedge;
 
 /* Coordinates of vertex v.  During insertion vertices are numbered in
- * insertion (Hilbert) order and read from a copy of the points in that order,
+ * insertion order (see hilbert_sort) and read from a copy of the points in that order,
  * which keeps neighbours close in memory; afterwards they are the caller's
  * indices into the caller's array.  ID gives the index the symbolic
  * tie-breaks use, always the caller's, so that a build and a repair by flips
