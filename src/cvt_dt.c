@@ -3,7 +3,9 @@
  *
  * Insertion of point p:
  *   1. locate: a visibility walk from the last triangle made (points arrive
- *      in Hilbert order, so it is a few steps away).  The edge tested first
+ *      in Hilbert order, so it is a few steps away; in an L2 build the walk
+ *      starts from the triangle of the last fan that faces the point, see
+ *      turn_to, and mostly ends there).  The edge tested first
  *      rotates pseudo-randomly, which makes the walk terminate on any
  *      triangulation (an L-inf one need not be Delaunay in the L2 sense); a
  *      step bound with a linear scan behind it guards against the worst case.
@@ -50,7 +52,7 @@ typedef struct bedge {
 } bedge;
 
 /* Coordinates of vertex v.  During insertion vertices are numbered in
- * insertion (Hilbert) order and read from a copy of the points in that order,
+ * insertion order (see hilbert_sort) and read from a copy of the points in that order,
  * which keeps neighbours close in memory; afterwards they are the caller's
  * indices into the caller's array.  ID gives the index the symbolic
  * tie-breaks use, always the caller's, so that a build and a repair by flips
@@ -185,17 +187,45 @@ static uint32_t hilbert_key(const uint16_t *tab, uint32_t x, uint32_t y, int lev
     return d;
 }
 
+/* Round of a point in the L2 insertion order, 0..3, from a hash of its
+ * coordinates: 3 for 7/8 of the points, 2 for 7/64, and so on.  A hash of
+ * the position rather than of the index puts equal points in the same round
+ * (-0.0 + 0.0 is +0.0), so that duplicates still meet in index order. */
+static uint32_t brio_round(double x, double y)
+{
+    uint64_t bx, by;
+    x += 0.0, y += 0.0;
+    memcpy(&bx, &x, sizeof bx);
+    memcpy(&by, &y, sizeof by);
+    uint64_t z = (bx * 0x9e3779b97f4a7c15u) ^ by;
+    z ^= z >> 31;
+    z *= 0xbf58476d1ce4e5b9u;
+    z ^= z >> 29;
+    uint32_t u = (uint32_t)(z >> 32);
+    return u >= 1u << 29 ? 3u : u >= 1u << 26 ? 2u : u >= 1u << 23 ? 1u : 0u;
+}
+
 /* Sorts the points along a Hilbert curve over their bounding box, on a grid
  * just fine enough to separate them (2^L cells a side, 4^L > 16 n): keys
  * (hilbert << 32 | index) radix-sorted on the upper half, stable, so equal
- * keys stay in index order and the order is deterministic.  The keys live in
- * the triangle arrays, which are empty until insertion starts. */
+ * keys stay in index order and the order is deterministic.  In L2 the
+ * points go in rounds (brio_round; a biased randomized insertion order,
+ * Amenta, Choi and Rote 2003), each along the curve: the round is the key's
+ * top part.  Every round after the first lands on a triangulation that
+ * already spans the whole set coarsely, so a point's cavity is that of a
+ * random insertion (about 4 triangles); a single pass along the curve
+ * instead inserts at the edge of the filled part, where long triangles
+ * reach across the empty rest, and cavities are half as large again.  The
+ * L-inf triangulation depends on the insertion order (it is not unique), so
+ * it keeps the single pass.  The keys live in the triangle arrays, which
+ * are empty until insertion starts. */
 static void hilbert_sort(cvt_dt *dt, size_t n, double x0, double y0, double x1,
                          double y1)
 {
     uint64_t *k = (uint64_t *)(void *)dt->tri_adj, *t = k + n;
+    int rb = dt->norm == CVT_NORM_L2 ? 2 : 0; /* bits of the round */
     int levels = 4;
-    while (levels < 16 && ((size_t)1 << (2 * levels)) < 16 * n) levels++;
+    while (2 * levels + rb < 32 && ((size_t)1 << (2 * levels)) < 16 * n) levels++;
     double w = x1 - x0, h = y1 - y0, s = w > h ? w : h;
     double cells = (double)(1u << levels) - 1.0;
     double scale = s > 0 ? cells / s : 0.0;
@@ -205,30 +235,47 @@ static void hilbert_sort(cvt_dt *dt, size_t n, double x0, double y0, double x1,
     uint16_t tab[HILBERT_TAB];
     hilbert_table(tab);
     int l4 = (levels + 3) & ~3, pad = l4 - levels;
+    size_t fine = 0;
     for (size_t i = 0; i < n; i++) {
-        double fx = (dt->xy[2 * i] - x0) * scale, fy = (dt->xy[2 * i + 1] - y0) * scale;
+        double x = dt->xy[2 * i], y = dt->xy[2 * i + 1];
+        double fx = (x - x0) * scale, fy = (y - y0) * scale;
         uint32_t ix = fx >= cells ? (uint32_t)cells : (uint32_t)fx;
         uint32_t iy = fy >= cells ? (uint32_t)cells : (uint32_t)fy;
         uint32_t key = hilbert_key(tab, ix << pad, iy << pad, l4) >> (2 * pad);
+        if (rb) {
+            uint32_t r = brio_round(x, y);
+            key |= r << (2 * levels);
+            fine += r == 3;
+        }
         k[i] = ((uint64_t)key << 32) | (uint64_t)i;
     }
-    enum { BITS = 12, B = 1 << BITS };
-    size_t cnt[B];
-    for (int shift = 32; shift < 32 + 2 * levels; shift += BITS) {
+    dt->last_round = rb ? n - fine : 0;
+    /* LSD radix sort on the upper half, in as few passes of at most 13
+     * bits as the key length allows; the last pass writes the order */
+    enum { BITS = 13, B = 1 << BITS };
+    uint32_t cnt[B];
+    int total = 2 * levels + rb, passes = (total + BITS - 1) / BITS;
+    int digit = (total + passes - 1) / passes;
+    uint64_t mask = ((uint64_t)1 << digit) - 1;
+    for (int p = 0, shift = 32; p < passes; p++, shift += digit) {
         memset(cnt, 0, sizeof cnt);
-        for (size_t i = 0; i < n; i++) cnt[(k[i] >> shift) & (B - 1)]++;
-        size_t sum = 0;
+        for (size_t i = 0; i < n; i++) cnt[(k[i] >> shift) & mask]++;
+        uint32_t sum = 0;
         for (int b = 0; b < B; b++) {
-            size_t c = cnt[b];
+            uint32_t c = cnt[b];
             cnt[b] = sum;
             sum += c;
         }
-        for (size_t i = 0; i < n; i++) t[cnt[(k[i] >> shift) & (B - 1)]++] = k[i];
+        if (p == passes - 1) {
+            for (size_t i = 0; i < n; i++)
+                dt->order[cnt[(k[i] >> shift) & mask]++] = (cvt_idx)(k[i] & 0xffffffffu);
+            break;
+        }
+        for (size_t i = 0; i < n; i++) t[cnt[(k[i] >> shift) & mask]++] = k[i];
         uint64_t *sw = k;
         k = t;
         t = sw;
     }
-    for (size_t i = 0; i < n; i++) dt->order[i] = (cvt_idx)(k[i] & 0xffffffffu);
 }
 
 /* ------------------------------------------------------------------ */
@@ -324,6 +371,43 @@ static inline int conflict(cvt_dt *dt, cvt_idx t, cvt_idx ip)
 
 /* ------------------------------------------------------------------ */
 /* point location */
+
+/* Start of the walk in an L2 build: t is a triangle of the fan of the point
+ * c inserted last, c at local 2 (every triangle around c is then one of the
+ * fan).  Turns around c to the triangle whose angle at c holds the
+ * direction to p, with plain floating-point signs: only the starting point
+ * depends on them.  The fan of a hull vertex holds ghosts, whose NaN
+ * coordinates (see insert_all) stop the turn.  *inside = 1 when the signs
+ * at the last triangle are certain by the error bound of
+ * cvt_orient2d_filter (the same products: orient2d(b, p, c) and
+ * orient2d(a, p, c)) and c is its local 2: p then lies strictly inside its
+ * two edges through c. */
+static cvt_idx turn_to(const cvt_dt *dt, cvt_idx t, const double *p, int *inside)
+{
+    cvt_idx ic = dt->tri_v[3 * (size_t)t + 2];
+    const double *c = P(dt, ic);
+    double dx = p[0] - c[0], dy = p[1] - c[1];
+    *inside = 0;
+    for (int s = 0; s < 12; s++) {
+        const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+        const double *a = P(dt, v[0]), *b = P(dt, v[1]);
+        double lb = (b[0] - c[0]) * dy, rb = (b[1] - c[1]) * dx;
+        if (lb - rb > 0) { /* left of c -> b */
+            t = dt->tri_adj[3 * (size_t)t];
+            continue;
+        }
+        double la = (a[0] - c[0]) * dy, ra = (a[1] - c[1]) * dx;
+        if (la - ra < 0) { /* right of c -> a */
+            t = dt->tri_adj[3 * (size_t)t + 1];
+            continue;
+        }
+        double pb = fabs(lb) + fabs(rb), pa = fabs(la) + fabs(ra);
+        *inside = v[2] == ic && rb - lb > CVT_ORIENT_ERR * pb && la - ra > CVT_ORIENT_ERR * pa &&
+                  pb >= 0x1p-1010 && pa >= 0x1p-1010;
+        break;
+    }
+    return t;
+}
 
 /* Finds a triangle that contains p (closed) or, when p is outside the hull,
  * a ghost triangle in conflict with it.  Returns CVT_NONE only on an
@@ -535,15 +619,116 @@ static cvt_status reserve_bnd(cvt_dt *dt, size_t m)
     return cvt_grow(dt->alloc, (void **)&dt->bnd, &dt->cap_bnd, 8 * m + 64, sizeof(cvt_idx));
 }
 
+/* The search over neighbours of insert_point for L2, written out: the
+ * structure's pointers and counters in locals (stores into the triangle
+ * arrays would otherwise make the compiler reload them at every step), the
+ * three edges of a triangle unrolled, and room on the stacks checked once a
+ * triangle.  st[0..*k) holds the located triangle(s), marked; on return
+ * st[0..*k) is the cavity and bnd[0..*m) its boundary. */
+#if defined(__GNUC__) || defined(__clang__)
+#define ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define ALWAYS_INLINE inline
+#endif
+
+/* nan_inf: the points are the insertion copy, where a ghost fails the
+ * filter (NaN, see conflict) and needs no test of its own; a constant, so
+ * that each case gets its own copy. */
+static ALWAYS_INLINE cvt_status cavity_l2_(cvt_dt *dt, cvt_idx ip, size_t *pk,
+                                           size_t *pm, const int nan_inf)
+{
+    cvt_idx *tv = dt->tri_v;
+    const cvt_idx *ta = dt->tri_adj;
+    const double *cur = dt->cur;
+    const cvt_idx inf = CVT_DT_INF(dt);
+    const double *p = cur + 2 * (size_t)ip;
+    cvt_idx *st = dt->stack;
+    bedge *bnd = (bedge *)(void *)dt->bnd;
+    size_t k = *pk, m = 0, k0 = k;
+    uint64_t n_slow = 0; /* tests the filter left to conflict_slow */
+    for (size_t top = 0; top < k; top++) {
+        if (k + 4 >= dt->cap_stack) {
+            CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
+            st = dt->stack;
+        }
+        if (4 * (m + 3) > dt->cap_bnd) {
+            CVT_TRY(reserve_bnd(dt, 2 * m + 16));
+            bnd = (bedge *)(void *)dt->bnd;
+        }
+        cvt_idx t = st[top];
+        const cvt_idx *adj = ta + 3 * (size_t)t;
+        cvt_idx v0 = tv[3 * (size_t)t] & ~MARK, v1 = tv[3 * (size_t)t + 1],
+                v2 = tv[3 * (size_t)t + 2];
+        /* edge i of t runs from a to b */
+#define CAVITY_EDGE(i, a, b)                                                          \
+    do {                                                                              \
+        cvt_idx nb = adj[i];                                                          \
+        cvt_idx *w = tv + 3 * (size_t)nb;                                             \
+        cvt_idx w0 = w[0];                                                            \
+        if (w0 & MARK) break;                                                         \
+        int s = 0;                                                                    \
+        if (nan_inf || (w0 != inf && w[1] != inf && w[2] != inf))                     \
+            s = cvt_incircle_filter(cur + 2 * (size_t)w0, cur + 2 * (size_t)w[1],     \
+                                    cur + 2 * (size_t)w[2], p);                       \
+        if (CVT_PRED_UNLIKELY(s == 0)) {                                              \
+            n_slow++;                                                                 \
+            s = conflict_slow(dt, nb, ip) ? 1 : -1;                                   \
+        }                                                                             \
+        /* both outcomes written, one kept: the answer is a coin toss for   \
+         * the branch predictor */                                                    \
+        cvt_idx c = (cvt_idx)(s > 0);                                                 \
+        w[0] = w0 | (c << 31);                                                        \
+        st[k] = nb;                                                                   \
+        k += c;                                                                       \
+        const cvt_idx *na = ta + 3 * (size_t)nb;                                      \
+        bnd[m].u = (a);                                                               \
+        bnd[m].v = (b);                                                               \
+        bnd[m].outer = nb;                                                            \
+        bnd[m].oe = (cvt_idx)(na[1] == t) + 2 * (cvt_idx)(na[2] == t);                \
+        m += 1 - c;                                                                   \
+    } while (0)
+        CAVITY_EDGE(0, v1, v2);
+        CAVITY_EDGE(1, v2, v0);
+        CAVITY_EDGE(2, v0, v1);
+#undef CAVITY_EDGE
+    }
+    /* every test pushed a triangle or recorded an edge; conflict_slow
+     * counts its own */
+    dt->stats.pred.incircle += (k - k0) + m - n_slow;
+    *pk = k;
+    *pm = m;
+    return CVT_OK;
+}
+
+static cvt_status cavity_l2(cvt_dt *dt, cvt_idx ip, size_t *pk, size_t *pm)
+{
+    if (dt->cur == dt->ipts) return cavity_l2_(dt, ip, pk, pm, 1);
+    return cavity_l2_(dt, ip, pk, pm, 0);
+}
+
 /* Inserts point ip.  *hint: a triangle to start the walk from; receives one
  * of the new triangles. */
 static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
                                uint32_t *rnd)
 {
-    int zero;
-    cvt_idx t0 = locate(dt, *hint, ip, rnd, &zero);
-    CVT_ASSERT(t0 != CVT_NONE);
+    int zero = -1;
+    cvt_idx start = *hint, t0 = CVT_NONE;
     const double *p = P(dt, ip);
+    if (dt->norm == CVT_NORM_L2 && dt->cur == dt->ipts) {
+        int inside;
+        start = turn_to(dt, start, p, &inside);
+        if (inside) {
+            /* only the third edge is left to test */
+            const cvt_idx *v = dt->tri_v + 3 * (size_t)start;
+            dt->stats.walk_steps++;
+            if (cvt_orient2d(P(dt, v[0]), P(dt, v[1]), p, &dt->stats.pred) >= 0)
+                t0 = start;
+            else
+                start = dt->tri_adj[3 * (size_t)start + 2];
+        }
+    }
+    if (t0 == CVT_NONE) t0 = locate(dt, start, ip, rnd, &zero);
+    CVT_ASSERT(t0 != CVT_NONE);
     if (!is_ghost(dt, t0)) {
         const cvt_idx *v = dt->tri_v + 3 * (size_t)t0;
         for (int i = 0; i < 3; i++) {
@@ -583,7 +768,12 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
     }
     /* search over neighbours; the cavity list doubles as the work list, and
      * the boundary is recorded as it is met */
-    for (size_t top = 0; top < k; top++) {
+    if (dt->norm == CVT_NORM_L2) {
+        CVT_TRY(cavity_l2(dt, ip, &k, &m));
+        st = dt->stack;
+        bnd = (bedge *)(void *)dt->bnd;
+    }
+    for (size_t top = dt->norm == CVT_NORM_L2 ? k : 0; top < k; top++) {
         cvt_idx t = st[top];
         const cvt_idx *adj = dt->tri_adj + 3 * (size_t)t;
         for (int i = 0; i < 3; i++) {
@@ -620,7 +810,8 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
     /* new triangles: reuse the cavity's slots, then free slots (left by
      * vertex removal in a rebuild), then append */
     size_t base = dt->n_tri + dt->n_ghost, appended = 0;
-    CVT_TRY(reserve_tri(dt, base + (m - k), 0));
+    size_t need = base + (m - k) + (dt->reuse_from ? k : 0); /* at most */
+    if (need + 1 > dt->cap_tri) CVT_TRY(reserve_tri(dt, need, 0));
     if (m + 4 >= dt->cap_stack) {
         CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
         st = dt->stack;
@@ -628,22 +819,28 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
     for (size_t e = k; e < m; e++)
         st[e] = dt->n_free ? pop_free(dt) : (cvt_idx)(base + appended++);
     cvt_idx T = 0;
+    cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj, *fo = dt->first_of;
+    const size_t lo = dt->reuse_from;
     for (size_t e = 0; e < m; e++) {
         T = st[e];
-        cvt_idx *v = dt->tri_v + 3 * (size_t)T;
-        cvt_idx *adj = dt->tri_adj + 3 * (size_t)T;
+        if (T < lo) {
+            /* not reused (see insert_all, which left room for it) */
+            tv[3 * (size_t)T] = DEAD;
+            st[e] = T = (cvt_idx)(base + appended++);
+        }
+        cvt_idx *v = tv + 3 * (size_t)T;
         v[0] = bnd[e].u;
         v[1] = bnd[e].v;
         v[2] = ip;
-        adj[2] = bnd[e].outer;
-        dt->tri_adj[3 * (size_t)bnd[e].outer + bnd[e].oe] = T;
-        dt->first_of[bnd[e].u] = T;
+        ta[3 * (size_t)T + 2] = bnd[e].outer;
+        ta[3 * (size_t)bnd[e].outer + bnd[e].oe] = T;
+        fo[bnd[e].u] = T;
     }
     for (size_t e = 0; e < m; e++) {
         cvt_idx U = st[e];
-        cvt_idx N = dt->first_of[bnd[e].v];
-        dt->tri_adj[3 * (size_t)U + 0] = N;
-        dt->tri_adj[3 * (size_t)N + 1] = U;
+        cvt_idx N = fo[bnd[e].v];
+        ta[3 * (size_t)U + 0] = N;
+        ta[3 * (size_t)N + 1] = U;
     }
     /* triangle totals: the split into finite and ghost is settled at the end
      * of the build; keep the sum right meanwhile */
@@ -758,7 +955,7 @@ static cvt_status seed(cvt_dt *dt, size_t n, size_t used[3])
 static cvt_status validate(const double *xy, size_t n, double box[4])
 {
     if (n < 3 || n >= (size_t)INT32_MAX) return CVT_ERR_INPUT;
-    double x0 = xy[0], y0 = xy[1], x1 = x0, y1 = y0;
+    double x0 = xy[0], y0 = xy[1], x1 = x0, y1 = y0, tiny = INFINITY;
     for (size_t i = 0; i < n; i++) {
         double x = xy[2 * i], y = xy[2 * i + 1];
         if (!isfinite(x) || !isfinite(y)) return CVT_ERR_INPUT;
@@ -766,17 +963,16 @@ static cvt_status validate(const double *xy, size_t n, double box[4])
         if (x > x1) x1 = x;
         if (y < y0) y0 = y;
         if (y > y1) y1 = y;
+        double ax = fabs(x), ay = fabs(y); /* the smallest nonzero magnitude */
+        if (ax != 0 && ax < tiny) tiny = ax;
+        if (ay != 0 && ay < tiny) tiny = ay;
     }
     /* The exact predicates stay exact while the differences they see span
      * at most ~2^500 (cvt_pred.c): beyond that, products underflow.  A
      * nonzero coordinate 2^400 times smaller than the largest one (say 1e-300
      * next to 1) is therefore refused rather than triangulated wrongly. */
     double big = fmax(fmax(fabs(x0), fabs(x1)), fmax(fabs(y0), fabs(y1)));
-    double small = ldexp(big, -400);
-    for (size_t i = 0; i < 2 * n; i++) {
-        double a = fabs(xy[i]);
-        if (a != 0 && a < small) return CVT_ERR_INPUT;
-    }
+    if (tiny < ldexp(big, -400)) return CVT_ERR_INPUT;
     box[0] = x0, box[1] = y0, box[2] = x1, box[3] = y1;
     return CVT_OK;
 }
@@ -806,6 +1002,54 @@ static void to_caller_ids(cvt_dt *dt)
     dt->ids = NULL;
 }
 
+/* Moves the triangle in slot src to the free slot dst and points its
+ * neighbours there (vertex hints are not kept during a build). */
+static void shift_tri(cvt_dt *dt, size_t src, size_t dst)
+{
+    cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
+    for (int i = 0; i < 3; i++) {
+        tv[3 * dst + i] = tv[3 * src + i];
+        cvt_idx nb = ta[3 * dst + i] = ta[3 * src + i];
+        cvt_idx *na = ta + 3 * (size_t)nb;
+        int j = na[0] == src ? 0 : na[1] == src ? 1 : 2;
+        na[j] = (cvt_idx)dst;
+    }
+}
+
+/* The triangles of the rounds before the last one lie in slots
+ * [0, reuse_from), which the last round did not reuse (see insert_all).
+ * The few of them that are left move to the front, and the gap after them
+ * is filled with the last triangles made, as one block, which keeps them
+ * side by side. */
+static cvt_status close_gap(cvt_dt *dt)
+{
+    size_t lo = dt->reuse_from, total = dt->n_tri + dt->n_ghost, j = 0;
+    for (size_t s = 0; s < lo; s++) {
+        if (dt->tri_v[3 * s] == DEAD) continue;
+        if (s != j) shift_tri(dt, s, j);
+        j++;
+    }
+    /* the block [src, total) goes to [j, lo), which holds only dead slots;
+     * links inside it are translated, and the few triangles beside it
+     * are pointed to the new slots */
+    size_t gap = lo - j, src = total - gap;
+    CVT_ASSERT(src >= lo);
+    cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj, delta = (cvt_idx)(src - j);
+    for (size_t q = 0; q < 3 * gap; q++) {
+        tv[3 * j + q] = tv[3 * src + q];
+        cvt_idx a = ta[3 * src + q];
+        if (a >= src) {
+            a -= delta;
+        } else {
+            cvt_idx *na = ta + 3 * (size_t)a, from = (cvt_idx)(src + q / 3);
+            na[na[0] == from ? 0 : na[1] == from ? 1 : 2] = from - delta;
+        }
+        ta[3 * j + q] = a;
+    }
+    dt->n_tri -= gap;
+    return CVT_OK;
+}
+
 /* Inserts every point in dt->order (already set). */
 static cvt_status insert_all(cvt_dt *dt)
 {
@@ -832,10 +1076,26 @@ static cvt_status insert_all(cvt_dt *dt)
     CVT_TRY(reserve_bnd(dt, 256));
     cvt_idx hint = 0;
     uint32_t rnd = 0x2545f491u;
-    for (size_t j = 0; j < n; j++) {
+    /* The last round of an L2 order (most of the points) makes its
+     * triangles in fresh slots, one after the other, rather than in the
+     * slots of the earlier rounds' triangles it replaces, which lie
+     * anywhere: the triangles of the result then lie in the order of the
+     * curve, neighbours close in memory (a rebuild, which reads them all in
+     * slot order, is about 15% faster).  This needs room for 2n - 2 slots
+     * after the earlier rounds' ones (cvt_dt_build reserves it). */
+    dt->reuse_from = 0;
+    cvt_status st = CVT_OK;
+    for (size_t j = 0; j < n && st == CVT_OK; j++) {
         if (j == used[0] || j == used[1] || j == used[2]) continue;
-        CVT_TRY(insert_point(dt, (cvt_idx)j, &hint, &rnd));
+        if (j == dt->last_round && j > 0 && 2 * j + 8 <= n) {
+            size_t s0 = dt->n_tri + dt->n_ghost;
+            if (s0 + 2 * n <= dt->cap_tri) dt->reuse_from = s0;
+        }
+        st = insert_point(dt, (cvt_idx)j, &hint, &rnd);
     }
+    if (st == CVT_OK && dt->reuse_from) st = close_gap(dt);
+    dt->reuse_from = 0;
+    CVT_TRY(st);
     compact(dt, 0);
     /* on the insertion copy, whose Hilbert order keeps a triangle's points
      * close in memory (the caller's order need not) */
@@ -868,7 +1128,11 @@ cvt_status cvt_dt_build(cvt_dt *dt, const double *xy, size_t n)
     dt->cur = xy;
     dt->ids = NULL;
     reset_stats(dt, n);
-    CVT_TRY(reserve_tri(dt, 2 * n - 1, 1)); /* 2n - 2 and the spare */
+    /* 2n - 2 and the spare; in L2 also room for the slots of the rounds
+     * before the last (2 a point, and about 1/8 of the points; see
+     * insert_all) */
+    size_t extra = dt->norm == CVT_NORM_L2 ? n / 4 + n / 32 + 64 : 0;
+    CVT_TRY(reserve_tri(dt, 2 * n - 1 + extra, 1));
     double t0 = cvt_now();
     hilbert_sort(dt, n, box[0], box[1], box[2], box[3]);
     dt->stats.t_sort = cvt_now() - t0;

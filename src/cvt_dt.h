@@ -2,9 +2,10 @@
  * L-infinity norm.  One code path; the norm only selects the conflict
  * predicate (incircle or in-square, see cvt_pred.h).
  *
- * Points are inserted in Hilbert order; each point is located by a visibility
- * walk from the triangle made last, its conflict cavity is found by a search
- * over neighbours, and the cavity is replaced by the fan of the new point.
+ * Points are inserted in Hilbert order (in L2, in rounds of growing size,
+ * each in Hilbert order); each point is located by a visibility walk from
+ * the triangles made last, its conflict cavity is found by a search over
+ * neighbours, and the cavity is replaced by the fan of the new point.
  * The outside of the convex hull is closed by ghost triangles that share one
  * infinite vertex, so that insertion outside the hull is the same operation.
  *
@@ -74,6 +75,9 @@ typedef struct cvt_dt {
     cvt_idx *rm;              /* rebuild: removed vertices and a neighbour */
     size_t cap_rm, n_free;
     cvt_idx free_head;        /* n_free dead slots, linked through tri_v */
+    size_t last_round;        /* insertion index where the last round of
+                                 the order starts (see hilbert_sort) */
+    size_t reuse_from;        /* insertion reuses only slots from here on */
     int keep_hints;           /* insertion maintains vert_tri */
     int hull_touched;         /* an insertion changed a ghost */
     const double *cur;        /* coordinates the predicates read */
