@@ -1032,7 +1032,7 @@ static cvt_status repair(cvt_dt *dt, int *ghost_flips)
  * it ends where it would without one.  The total stays bounded as well. */
 enum { FLIP_CAP = 24 };
 
-static cvt_status linf_flips(cvt_dt *dt)
+static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
 {
     size_t nt = dt->n_tri, budget = 20 * nt + 1000;
     CVT_TRY(reserve_stack(dt, 2 * 1024));
@@ -1045,10 +1045,24 @@ static cvt_status linf_flips(cvt_dt *dt)
     /* Every edge side is a seed, taken from the last slot down, and the
      * consequences of a flip are settled before the next seed: the order a
      * stack holding all the seeds under the work would give, without
-     * storing the seeds. */
-    for (size_t seed = 3 * nt; seed-- > 0 && budget;) {
+     * storing the seeds.  The scan tests a slot's three edges against one
+     * bounding box, and only a seed that fails goes on the stack (where
+     * it is tested again, with the rest of the flip conditions). */
+    for (size_t t0 = nt; t0-- > 0 && budget;) {
+        const cvt_idx *v0 = dt->tri_v + 3 * t0;
+        const double *p0 = P(dt, v0[0]), *p1 = P(dt, v0[1]), *p2 = P(dt, v0[2]);
+        double box[4];
+        cvt_insquare_box(p0, p1, p2, box);
+        for (int i0 = 3; i0-- > 0 && budget;) {
+        cvt_idx n0 = dt->tri_adj[3 * t0 + (size_t)i0];
+        if ((size_t)n0 >= nt) continue;
+        cvt_idx d0 = dt->tri_v[3 * (size_t)n0 + back_index(dt, n0, (cvt_idx)t0)];
+        dt->stats.pred.insquare++;
+        int s0 = cvt_insquare_filter_box(p0, p1, p2, box, P(dt, d0));
+        if (s0 < 0) continue;
+        size_t flips0 = dt->stats.flips;
         size_t top = 0;
-        st[top++] = (cvt_idx)seed;
+        st[top++] = (cvt_idx)(3 * t0 + (size_t)i0);
         while (top && budget) {
             cvt_idx code = st[--top];
             cvt_idx t = code / 3;
@@ -1086,6 +1100,11 @@ static cvt_status linf_flips(cvt_dt *dt)
                     if ((size_t)o >= nt || o == t || o == n) continue;
                     st[top++] = (cvt_idx)(3 * (size_t)o + (size_t)back_index(dt, o, qs[a]));
                 }
+        }
+        if (dt->stats.flips != flips0) { /* t0 changed */
+            p0 = P(dt, v0[0]), p1 = P(dt, v0[1]), p2 = P(dt, v0[2]);
+            cvt_insquare_box(p0, p1, p2, box);
+        }
         }
     }
     return CVT_OK;

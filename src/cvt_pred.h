@@ -35,8 +35,10 @@ typedef struct cvt_pred_counts {
  * Makefile's CFLAGS), which the error bounds below depend on. */
 #if defined(__GNUC__) || defined(__clang__)
 #define CVT_PRED_LIKELY(x) __builtin_expect(!!(x), 1)
+#define CVT_PRED_INLINE __attribute__((always_inline))
 #else
 #define CVT_PRED_LIKELY(x) (x)
+#define CVT_PRED_INLINE
 #endif
 
 /* Shewchuk's ccwerrboundA and iccerrboundA, (3 + 16 eps) eps and
@@ -177,13 +179,25 @@ static inline int cvt_insquare_beside_(const double *a, const double *b,
     return d[v] > vmin && d[v] < vmax ? 1 : 0;
 }
 
-static inline int cvt_insquare_filter(const double *a, const double *b,
-                                      const double *c, const double *d)
+/* The bounding box of (a, b, c) as cvt_insquare_filter_box takes it:
+ * box = {xmin, xmax, ymin, ymax}. */
+static inline CVT_PRED_INLINE void cvt_insquare_box(const double *a, const double *b,
+                                    const double *c, double box[4])
 {
     double xmin = a[0] < b[0] ? a[0] : b[0], xmax = a[0] < b[0] ? b[0] : a[0];
     double ymin = a[1] < b[1] ? a[1] : b[1], ymax = a[1] < b[1] ? b[1] : a[1];
-    xmin = c[0] < xmin ? c[0] : xmin, xmax = c[0] > xmax ? c[0] : xmax;
-    ymin = c[1] < ymin ? c[1] : ymin, ymax = c[1] > ymax ? c[1] : ymax;
+    box[0] = c[0] < xmin ? c[0] : xmin, box[1] = c[0] > xmax ? c[0] : xmax;
+    box[2] = c[1] < ymin ? c[1] : ymin, box[3] = c[1] > ymax ? c[1] : ymax;
+}
+
+/* cvt_insquare_filter with the box of (a, b, c) computed by the caller, for
+ * several points d tested against one triangle. */
+static inline CVT_PRED_INLINE int cvt_insquare_filter_box(const double *a, const double *b,
+                                          const double *c,
+                                          const double box[4],
+                                          const double *d)
+{
+    double xmin = box[0], xmax = box[1], ymin = box[2], ymax = box[3];
     double dx = d[0], dy = d[1];
     int lx = dx < xmin, rx = dx > xmax, ly = dy < ymin, ry = dy > ymax;
     int ox = lx | rx, oy = ly | ry;
@@ -203,6 +217,14 @@ static inline int cvt_insquare_filter(const double *a, const double *b,
     if (h > w || g > w) return -1;
     if (!(w > h)) return 0;
     return cvt_insquare_beside_(a, b, c, d, 1, ly, ymin, ymax, xmin, xmax, g, w);
+}
+
+static inline int cvt_insquare_filter(const double *a, const double *b,
+                                      const double *c, const double *d)
+{
+    double box[4];
+    cvt_insquare_box(a, b, c, box);
+    return cvt_insquare_filter_box(a, b, c, box, d);
 }
 
 /* cvt_insquare without its filter (out of line, cvt_pred_linf.c): counts
