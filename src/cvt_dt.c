@@ -1027,84 +1027,312 @@ static cvt_status repair(cvt_dt *dt, int *ghost_flips)
  * guarantees termination, and flips do cycle: five points in convex
  * position whose three triangles keep trading diagonals (uniform random sets
  * of 1e5 points have such pentagons).  So each triangle slot may take part in
- * at most FLIP_CAP flips, which bounds the work by FLIP_CAP n / 2 and stops a
- * cycle after a few rounds; an acyclic sequence never comes near the cap, so
- * it ends where it would without one.  The total stays bounded as well. */
+ * at most FLIP_CAP flips, which bounds the work by FLIP_CAP n / 2 (twice:
+ * see linf_global) and stops a cycle after a few rounds; an acyclic sequence
+ * never comes near the cap, so it ends where it would without one.  The
+ * total stays bounded as well. */
 enum { FLIP_CAP = 24 };
+
+/* The flip state shared by the passes below: the finite triangles are
+ * slots 0..nt-1 (ghosts after them); nflip counts the flips of each slot
+ * (its low bits, LINF_COUNT), and flags the slots the global pass has to
+ * search (LINF_MARK, `marks` of them set so far, see linf_mark) and those
+ * a search has seen (LINF_SEEN, see linf_inside). */
+enum { LINF_COUNT = 0x1f, LINF_MARK = 0x40, LINF_SEEN = 0x80 };
+typedef struct linf_flip_state {
+    size_t nt, budget, marks;
+    uint8_t *nflip;
+} linf_flip_state;
+
+/* Slot t may hold a point strictly inside its conflict region that no flip
+ * of an edge of t removes: an opposite vertex lies inside the region but
+ * the flip is not possible, or it lies on the region's boundary, where the
+ * tie rule spoke. */
+static inline void linf_mark(linf_flip_state *fs, cvt_idx t)
+{
+    if (!(fs->nflip[t] & LINF_MARK)) fs->marks++;
+    fs->nflip[t] |= LINF_MARK;
+}
+
+/* The in-square filter on the triangle in slot t and the vertex across its
+ * edge i (finite on both sides): marks t unless d is certainly outside. */
+static inline void linf_check_side(cvt_dt *dt, linf_flip_state *fs, cvt_idx t, int i)
+{
+    cvt_idx n = dt->tri_adj[3 * (size_t)t + i];
+    const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+    cvt_idx d = dt->tri_v[3 * (size_t)n + back_index(dt, n, t)];
+    if (cvt_insquare_filter(P(dt, v[0]), P(dt, v[1]), P(dt, v[2]), P(dt, d)) >= 0)
+        linf_mark(fs, t);
+}
+
+/* Flips edge i of t (finite on both sides) when the cap allows it and the
+ * quadrilateral is strictly convex, and pushes the edges around it onto the
+ * stack at *top.  Returns 1 when it flipped. */
+static cvt_status linf_flip_push(cvt_dt *dt, linf_flip_state *fs, cvt_idx t,
+                                 int i, size_t *top, int *flipped)
+{
+    *flipped = 0;
+    size_t nt = fs->nt;
+    uint8_t *nflip = fs->nflip;
+    cvt_idx n = dt->tri_adj[3 * (size_t)t + i];
+    if ((size_t)n >= nt || !fs->budget) return CVT_OK;
+    const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+    cvt_idx d = dt->tri_v[3 * (size_t)n + back_index(dt, n, t)];
+    const double *pa = P(dt, v[i]), *pb = P(dt, v[NXT(i)]), *pc = P(dt, v[PRV(i)]),
+                 *pd = P(dt, d);
+    if (cvt_orient2d(pa, pb, pd, &dt->stats.pred) <= 0 ||
+        cvt_orient2d(pa, pd, pc, &dt->stats.pred) <= 0)
+        return CVT_OK;
+    if ((nflip[t] & LINF_COUNT) >= FLIP_CAP || (nflip[n] & LINF_COUNT) >= FLIP_CAP)
+        return CVT_OK;
+    nflip[t]++;
+    nflip[n]++;
+    flip(dt, t, i);
+    dt->stats.flips++;
+    fs->budget--;
+    *flipped = 1;
+    /* t = (a, b, d), n = (a, d, c): the new diagonal is not tested again by
+     * the flips (with both diagonals in conflict they would only trade it
+     * back and forth), but its two sides are looked at for the global pass */
+    linf_check_side(dt, fs, t, 1);
+    linf_check_side(dt, fs, n, 2);
+    if (*top + 10 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 16));
+    cvt_idx *st = dt->stack;
+    st[(*top)++] = 3 * t + 0;
+    st[(*top)++] = 3 * t + 2;
+    st[(*top)++] = 3 * n + 0;
+    st[(*top)++] = 3 * n + 1;
+    /* the outer triangles' side of the four outer edges, too: the in-square
+     * test is not symmetric */
+    cvt_idx qs[2] = {t, n};
+    for (int a = 0; a < 2; a++)
+        for (int e = 0; e < 3; e++) {
+            cvt_idx o = dt->tri_adj[3 * (size_t)qs[a] + e];
+            if ((size_t)o >= nt || o == t || o == n) continue;
+            st[(*top)++] = (cvt_idx)(3 * (size_t)o + (size_t)back_index(dt, o, qs[a]));
+        }
+    return CVT_OK;
+}
+
+/* Lawson flips from the edge sides on the stack (top of them) until it is
+ * empty or the budget is spent. */
+static cvt_status linf_lawson(cvt_dt *dt, linf_flip_state *fs, size_t top)
+{
+    while (top && fs->budget) {
+        cvt_idx code = dt->stack[--top];
+        cvt_idx t = code / 3;
+        int i = (int)(code % 3);
+        cvt_idx n = dt->tri_adj[3 * (size_t)t + i];
+        if ((size_t)n >= fs->nt) continue;
+        const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+        cvt_idx d = dt->tri_v[3 * (size_t)n + back_index(dt, n, t)];
+        uint64_t ties = dt->stats.pred.insquare_ties;
+        if (insquare(dt, v[0], v[1], v[2], d) <= 0) {
+            if (dt->stats.pred.insquare_ties != ties) linf_mark(fs, t);
+            continue;
+        }
+        int flipped;
+        CVT_TRY(linf_flip_push(dt, fs, t, i, &top, &flipped));
+        if (!flipped) linf_mark(fs, t);
+    }
+    return CVT_OK;
+}
+
+static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs);
 
 static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
 {
-    size_t nt = dt->n_tri, budget = 20 * nt + 1000;
+    size_t nt = dt->n_tri;
     CVT_TRY(reserve_stack(dt, 2 * 1024));
-    cvt_idx *st = dt->stack;
     /* flips per slot, one byte each, in first_of: free once insertion is
      * over, and its 4 (n + 1) bytes hold the 2n - 2 triangles at most */
-    uint8_t *nflip = (uint8_t *)(void *)dt->first_of;
+    linf_flip_state fs = {nt, 20 * nt + 1000, 0, (uint8_t *)(void *)dt->first_of};
     CVT_ASSERT(nt <= 4 * ((size_t)dt->n_points + 1));
-    memset(nflip, 0, nt);
+    memset(fs.nflip, 0, nt);
     /* Every edge side is a seed, taken from the last slot down, and the
      * consequences of a flip are settled before the next seed: the order a
      * stack holding all the seeds under the work would give, without
      * storing the seeds.  The scan tests a slot's three edges against one
      * bounding box, and only a seed that fails goes on the stack (where
      * it is tested again, with the rest of the flip conditions). */
-    for (size_t t0 = nt; t0-- > 0 && budget;) {
+    for (size_t t0 = nt; t0-- > 0 && fs.budget;) {
         const cvt_idx *v0 = dt->tri_v + 3 * t0;
         const double *p0 = P(dt, v0[0]), *p1 = P(dt, v0[1]), *p2 = P(dt, v0[2]);
         double box[4];
         cvt_insquare_box(p0, p1, p2, box);
-        for (int i0 = 3; i0-- > 0 && budget;) {
-        cvt_idx n0 = dt->tri_adj[3 * t0 + (size_t)i0];
-        if ((size_t)n0 >= nt) continue;
-        cvt_idx d0 = dt->tri_v[3 * (size_t)n0 + back_index(dt, n0, (cvt_idx)t0)];
-        dt->stats.pred.insquare++;
-        int s0 = cvt_insquare_filter_box(p0, p1, p2, box, P(dt, d0));
-        if (s0 < 0) continue;
-        size_t flips0 = dt->stats.flips;
-        size_t top = 0;
-        st[top++] = (cvt_idx)(3 * t0 + (size_t)i0);
-        while (top && budget) {
-            cvt_idx code = st[--top];
-            cvt_idx t = code / 3;
-            int i = (int)(code % 3);
-            cvt_idx n = dt->tri_adj[3 * (size_t)t + i];
-            if ((size_t)n >= nt) continue;
-            const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
-            cvt_idx d = dt->tri_v[3 * (size_t)n + back_index(dt, n, t)];
-            const double *pa = P(dt, v[i]), *pb = P(dt, v[NXT(i)]),
-                         *pc = P(dt, v[PRV(i)]), *pd = P(dt, d);
-            if (insquare(dt, v[0], v[1], v[2], d) <= 0) continue;
-            if (cvt_orient2d(pa, pb, pd, &dt->stats.pred) <= 0 ||
-                cvt_orient2d(pa, pd, pc, &dt->stats.pred) <= 0)
-                continue;
-            if (nflip[t] >= FLIP_CAP || nflip[n] >= FLIP_CAP) continue;
-            nflip[t]++;
-            nflip[n]++;
-            flip(dt, t, i);
-            dt->stats.flips++;
-            budget--;
-            if (top + 10 > dt->cap_stack) {
-                CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 16));
-                st = dt->stack;
+        for (int i0 = 3; i0-- > 0 && fs.budget;) {
+            cvt_idx n0 = dt->tri_adj[3 * t0 + (size_t)i0];
+            if ((size_t)n0 >= nt) continue;
+            cvt_idx d0 = dt->tri_v[3 * (size_t)n0 + back_index(dt, n0, (cvt_idx)t0)];
+            dt->stats.pred.insquare++;
+            if (cvt_insquare_filter_box(p0, p1, p2, box, P(dt, d0)) < 0) continue;
+            size_t flips0 = dt->stats.flips;
+            dt->stack[0] = (cvt_idx)(3 * t0 + (size_t)i0);
+            CVT_TRY(linf_lawson(dt, &fs, 1));
+            if (dt->stats.flips != flips0) { /* t0 changed */
+                p0 = P(dt, v0[0]), p1 = P(dt, v0[1]), p2 = P(dt, v0[2]);
+                cvt_insquare_box(p0, p1, p2, box);
             }
-            st[top++] = 3 * t + 0;
-            st[top++] = 3 * t + 2;
-            st[top++] = 3 * n + 0;
-            st[top++] = 3 * n + 1;
-            /* the outer triangles' side of the four outer edges, too: the
-             * in-square test is not symmetric */
-            cvt_idx qs[2] = {t, n};
-            for (int a = 0; a < 2; a++)
-                for (int e = 0; e < 3; e++) {
-                    cvt_idx o = dt->tri_adj[3 * (size_t)qs[a] + e];
-                    if ((size_t)o >= nt || o == t || o == n) continue;
-                    st[top++] = (cvt_idx)(3 * (size_t)o + (size_t)back_index(dt, o, qs[a]));
-                }
         }
-        if (dt->stats.flips != flips0) { /* t0 changed */
-            p0 = P(dt, v0[0]), p1 = P(dt, v0[1]), p2 = P(dt, v0[2]);
+    }
+    if (fs.marks) CVT_TRY(linf_global(dt, &fs)); /* see there */
+    return CVT_OK;
+}
+
+/* A vertex strictly inside the conflict region of the finite triangle t
+ * (cvt_insquare_strict), looked for among the triangles near t whose edges
+ * reach into the region's box, or CVT_NONE.  Triples without a
+ * circumsquare are not looked at.  Bounded: LINF_NEAR triangles at most.
+ * The triangles seen carry bit 7 of their flip count meanwhile. */
+enum { LINF_NEAR = 64 };
+
+static inline double min_d(double a, double b) { return a < b ? a : b; }
+static inline double max_d(double a, double b) { return a > b ? a : b; }
+
+static cvt_idx linf_inside(cvt_dt *dt, linf_flip_state *fs, cvt_idx t)
+{
+    const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+    const double *pa = P(dt, v[0]), *pb = P(dt, v[1]), *pc = P(dt, v[2]);
+    double cx, cy, h, lx, ly;
+    int kind = cvt_linf_circumsquare(pa, pb, pc, &cx, &cy, &h);
+    if (kind == 0) return CVT_NONE;
+    if (kind == 1) {
+        lx = ly = h;
+    } else { /* sliding: the common rectangle, the bounding box */
+        double box[4];
+        cvt_insquare_box(pa, pb, pc, box);
+        cx = 0.5 * box[0] + 0.5 * box[1], lx = 0.5 * box[1] - 0.5 * box[0];
+        cy = 0.5 * box[2] + 0.5 * box[3], ly = 0.5 * box[3] - 0.5 * box[2];
+    }
+    /* the region's box, rounded, and a margin that certainly covers the
+     * rounding: a vertex further out is outside, the strict test decides
+     * the others; a triangle is entered across an edge that reaches into
+     * the rounded box */
+    double x0 = cx - lx, x1 = cx + lx, y0 = cy - ly, y1 = cy + ly;
+    double tol = 0x1p-40 * (fabs(cx) + fabs(cy) + h);
+    cvt_idx seen[LINF_NEAR], found = CVT_NONE;
+    uint8_t *nflip = fs->nflip;
+    size_t ns = 0, nt = fs->nt;
+    seen[ns++] = t;
+    nflip[t] |= LINF_SEEN;
+    for (size_t k = 0; k < ns && found == CVT_NONE; k++) {
+        const cvt_idx *w = dt->tri_v + 3 * (size_t)seen[k];
+        for (int i = 0; i < 3; i++) {
+            cvt_idx u = w[i];
+            const double *pu = P(dt, u);
+            if (pu[0] <= x0 - tol || pu[0] >= x1 + tol || pu[1] <= y0 - tol ||
+                pu[1] >= y1 + tol || u == v[0] || u == v[1] || u == v[2])
+                continue;
+            if (cvt_insquare_strict(pa, pb, pc, pu) > 0) {
+                found = u;
+                break;
+            }
+        }
+        for (int i = 0; i < 3 && found == CVT_NONE; i++) {
+            cvt_idx nb = dt->tri_adj[3 * (size_t)seen[k] + i];
+            if ((size_t)nb >= nt || (nflip[nb] & LINF_SEEN)) continue;
+            const double *e0 = P(dt, w[NXT(i)]), *e1 = P(dt, w[PRV(i)]);
+            if (max_d(e0[0], e1[0]) <= x0 || min_d(e0[0], e1[0]) >= x1 ||
+                max_d(e0[1], e1[1]) <= y0 || min_d(e0[1], e1[1]) >= y1)
+                continue;
+            if (ns == LINF_NEAR) {
+                k = ns; /* give up */
+                break;
+            }
+            nflip[nb] |= LINF_SEEN;
+            seen[ns++] = nb;
+        }
+    }
+    for (size_t k = 0; k < ns; k++) nflip[seen[k]] &= (uint8_t)~LINF_SEEN;
+    return found;
+}
+
+/* Brings vertex q, strictly inside the conflict region of t, next to t's
+ * corner: each step flips the edge of the current triangle that q lies
+ * beyond (edge 0 of both triangles a flip leaves, opposite the corner kept),
+ * which walks the triangle towards q as in the insertion of an edge.  The
+ * edges around each flip go on the stack for the Lawson pass after it. */
+static cvt_status linf_reach(cvt_dt *dt, linf_flip_state *fs, cvt_idx t,
+                             cvt_idx q, size_t *top)
+{
+    const double *pq = P(dt, q);
+    const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+    int i = 0;
+    for (int step = 0; step < 16; step++) {
+        /* q lies beyond one or two edges of t: the first that flips */
+        int flipped = 0;
+        cvt_idx n = CVT_NONE;
+        for (int j = 0; j < 3 && !flipped; j++) {
+            int e = (i + j) % 3;
+            v = dt->tri_v + 3 * (size_t)t;
+            if (cvt_orient2d(P(dt, v[NXT(e)]), P(dt, v[PRV(e)]), pq, &dt->stats.pred) >= 0)
+                continue;
+            n = dt->tri_adj[3 * (size_t)t + e];
+            CVT_TRY(linf_flip_push(dt, fs, t, e, top, &flipped));
+        }
+        if (!flipped) return CVT_OK;
+        /* t = (a, b, d), n = (a, d, c) */
+        if (dt->tri_v[3 * (size_t)t + 2] == q) return CVT_OK;
+        const cvt_idx *w = dt->tri_v + 3 * (size_t)t;
+        if (cvt_orient2d(P(dt, w[1]), P(dt, w[2]), pq, &dt->stats.pred) < 0) continue;
+        w = dt->tri_v + 3 * (size_t)n;
+        if (cvt_orient2d(P(dt, w[1]), P(dt, w[2]), pq, &dt->stats.pred) < 0) {
+            t = n;
+            continue;
+        }
+        return CVT_OK;
+    }
+    return CVT_OK;
+}
+
+/* The global pass.  Local flips end where no edge can be flipped, which in
+ * L2 (a lifting) means every circle is empty, but not here.  With ties, four
+ * points can lie on the boundary of one square that holds a fifth point
+ * inside, so that neither diagonal of their quadrilateral is empty, while
+ * the empty triangulation joins the fifth point to them: it is two flips
+ * away, through a state the in-square test does not prefer (the shifted
+ * grid of tests/test_cells_linf.c: triangle (5, 3) (5, 4) (4.5, 2) around
+ * (4, 3)).  Without ties, an opposite vertex inside the square across a
+ * quadrilateral that is not convex, or a flip cycle stopped by the cap,
+ * leave the same kind of triangle (uniform sets of a few thousand points
+ * have some).  In each case an opposite vertex of the triangle lies in its
+ * closed conflict region (in L2 that is the classical lemma, that a point
+ * inside a circle is seen through an edge whose opposite vertex is inside
+ * too; here it is what the failures found had in common), which is what
+ * linf_mark records.  Each marked triangle is searched for a vertex strictly
+ * inside; one found is brought next to it by linf_reach, and the edges
+ * around are settled by Lawson flips, which mark again.  Bounded by the flip
+ * caps (counted afresh), the budget and LINF_ROUNDS rounds; for uniform
+ * points it costs a few per cent of the flips. */
+enum { LINF_ROUNDS = 8 };
+
+static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
+{
+    size_t nt = fs->nt;
+    /* the moves below are not the ones a flip cycle repeats: a fresh cap */
+    for (size_t t = 0; t < nt; t++) fs->nflip[t] &= (uint8_t)~LINF_COUNT;
+    for (int round = 0; round < LINF_ROUNDS && fs->marks && fs->budget; round++) {
+        fs->marks = 0;
+        for (size_t t = 0; t < nt && fs->budget; t++) {
+            if (!(fs->nflip[t] & LINF_MARK)) continue;
+            fs->nflip[t] &= (uint8_t)~LINF_MARK;
+            const cvt_idx *v = dt->tri_v + 3 * t;
+            const double *p0 = P(dt, v[0]), *p1 = P(dt, v[1]), *p2 = P(dt, v[2]);
+            double box[4];
             cvt_insquare_box(p0, p1, p2, box);
-        }
+            int tie = 0;
+            for (int i = 0; i < 3 && !tie; i++) {
+                cvt_idx n = dt->tri_adj[3 * t + (size_t)i];
+                if ((size_t)n >= nt) continue;
+                cvt_idx d = dt->tri_v[3 * (size_t)n + back_index(dt, n, (cvt_idx)t)];
+                tie = cvt_insquare_filter_box(p0, p1, p2, box, P(dt, d)) >= 0;
+            }
+            if (!tie) continue;
+            cvt_idx q = linf_inside(dt, fs, (cvt_idx)t);
+            if (q == CVT_NONE) continue;
+            size_t top = 0;
+            CVT_TRY(linf_reach(dt, fs, (cvt_idx)t, q, &top));
+            CVT_TRY(linf_lawson(dt, fs, top));
         }
     }
     return CVT_OK;

@@ -252,6 +252,12 @@ static inline int cvt_insquare(const double *a, const double *b,
     return cvt_insquare_exact(a, b, c, d, ia, ib, ic, id, k);
 }
 
+/* cvt_insquare without the tie-break: +1 when d lies strictly inside the
+ * conflict region of the counter-clockwise triangle (a, b, c), -1 strictly
+ * outside, 0 on its boundary.  Exact. */
+int cvt_insquare_strict(const double *a, const double *b, const double *c,
+                        const double *d);
+
 /* Exact sign of (a - b) - (c - d) for finite doubles: the basic comparison of
  * coordinate differences the L-infinity predicates are built from. */
 int cvt_cmp_diff(double a, double b, double c, double d);

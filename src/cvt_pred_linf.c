@@ -416,3 +416,16 @@ int cvt_linf_circumsquare(const double *a, const double *b, const double *c,
     }
     return r.kind;
 }
+
+int cvt_insquare_strict(const double *a, const double *b, const double *c,
+                        const double *d)
+{
+    const double *const P[3] = {a, b, c};
+    double lo[2], hi[2];
+    lo[0] = min3(a[0], b[0], c[0]), hi[0] = max3(a[0], b[0], c[0]);
+    lo[1] = min3(a[1], b[1], c[1]), hi[1] = max3(a[1], b[1], c[1]);
+    if (d[0] > lo[0] && d[0] < hi[0] && d[1] > lo[1] && d[1] < hi[1])
+        return 1;
+    return cmp_diff(hi[0], lo[0], hi[1], lo[1]) >= 0 ? strict_test(P, d, lo, hi, 0)
+                                                     : strict_test(P, d, lo, hi, 1);
+}

@@ -7,15 +7,15 @@
  *   whose quadrilateral is strictly convex is locally L-inf Delaunay
  *   (exact in-square test) unless neither diagonal can be
  *   (test_dt_local_delaunay);
- * - a measurement, not a guarantee: the global brute-force empty-square
- *   test (every finite triangle with a unique circumsquare must have no
- *   other point strictly inside it, a sliding one none strictly inside the
- *   rectangle common to its squares; triangles touching the hull are left
- *   out, they may fill the hull's pockets).  Bowyer-Watson with the
- *   in-square test and bounded flips does not give that (there is no
- *   lifting in L-inf), so the count is printed per fixture and the test is
- *   reported as skipped, "known open", while it is not zero.  The cells do
- *   not rely on it (cvt_cells_linf.c certifies each cell by itself). */
+ * - the global brute-force empty-square test: every finite triangle with a
+ *   unique circumsquare has no other point strictly inside it, a sliding one
+ *   none strictly inside the rectangle common to its squares (triangles
+ *   touching the hull are left out, they may fill the hull's pockets).
+ *   Local flips alone do not give that in L-inf (no lifting): the fixtures
+ *   "shifted grid", "shared coordinates", "random 3000" and "integer
+ *   points" each had triangles holding a point until the triangulation
+ *   gained its global pass (cvt_dt.c, linf_global).  The cells do not rely
+ *   on it (cvt_cells_linf.c certifies each cell by itself). */
 #include "cvt_cells.h"
 #include "cvt_pred.h"
 #include "harness.h"
@@ -260,6 +260,20 @@ static size_t make_fixtures(fixture *f)
     }
     snprintf(f[k].name, sizeof f[k].name, "shared coordinates");
     k++;
+    /* larger sets, where local flips alone stopped short of empty squares:
+     * uniform points, and integer points with repeats */
+    n = 3000;
+    f[k].n = n, f[k].xy = malloc(2 * n * sizeof(double));
+    cvt_rng_seed(&r, 130);
+    for (size_t i = 0; i < 2 * n; i++) f[k].xy[i] = cvt_rng_uniform(&r);
+    snprintf(f[k].name, sizeof f[k].name, "random %zu seed 130", n);
+    k++;
+    n = 1000;
+    f[k].n = n, f[k].xy = malloc(2 * n * sizeof(double));
+    cvt_rng_seed(&r, 33);
+    for (size_t i = 0; i < 2 * n; i++) f[k].xy[i] = (double)(cvt_rng_next(&r) % 31);
+    snprintf(f[k].name, sizeof f[k].name, "integer points 31x31");
+    k++;
     return k;
 }
 
@@ -325,8 +339,8 @@ static void test_dt_local_delaunay(void)
     }
 }
 
-/* The global empty-square property, measured: known open (see the opening
- * comment), so a non-zero count is reported as a skip with the figures. */
+/* The global empty-square property on every fixture (see the opening
+ * comment); the count is printed per fixture. */
 static void test_dt_empty_square(void)
 {
     fixture f[MAX_FIXTURES];
@@ -343,9 +357,9 @@ static void test_dt_empty_square(void)
         total += bad;
         free(f[k].xy);
     }
-    if (total)
-        SKIP("known open: the L-inf triangulation is not globally empty-square; %zu triangles "
-             "in %zu of %zu fixtures hold a point (first: %s)", total, holding, nf, worst);
+    CHECK_MSG(total == 0, "the L-inf triangulation is not globally empty-square: %zu "
+              "triangles in %zu of %zu fixtures hold a point (first: %s)", total, holding, nf,
+              worst);
 }
 
 int main(void)

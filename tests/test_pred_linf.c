@@ -371,6 +371,9 @@ static void check_triple(const ipt P0[3], int64_t K, int exhaustive_d,
                 (*n_ties)++;
             }
             CHECK(k.insquare_ties == (uint64_t)(!inside && !outside));
+            /* the test without the tie-break: the region's boundary is 0 */
+            double q[2] = {(double)d.x, (double)d.y};
+            CHECK(cvt_insquare_strict(a, b, c, q) == (inside ? 1 : outside ? -1 : 0));
             CHECK_MSG(r == want, "(%lld,%lld) (%lld,%lld) (%lld,%lld) d (%lld,%lld) "
                       "ids %u %u %u %u: got %d want %d", (long long)P[0].x,
                       (long long)P[0].y, (long long)P[1].x, (long long)P[1].y,
