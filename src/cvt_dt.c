@@ -301,10 +301,13 @@ static inline int insquare(cvt_dt *dt, cvt_idx a, cvt_idx b, cvt_idx c, cvt_idx 
 static int conflict_linf(cvt_dt *dt, cvt_idx t, cvt_idx ip)
 {
     /* the in-square filter compares coordinates, which NaN would not route
-     * reliably: ghosts are told apart by index here */
-    if (is_ghost(dt, t)) return conflict_slow(dt, t, ip);
+     * reliably: ghosts are told apart by index here (without branches: the
+     * indices are read for the test anyway) */
     const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
-    return insquare(dt, v[0], v[1], v[2], ip) > 0;
+    const cvt_idx inf = CVT_DT_INF(dt);
+    cvt_idx a = v[0], b = v[1], c = v[2];
+    if ((a == inf) | (b == inf) | (c == inf)) return conflict_slow(dt, t, ip);
+    return insquare(dt, a, b, c, ip) > 0;
 }
 
 /* Kept small, so that the L2 path inlines into the cavity search. */
@@ -1163,7 +1166,10 @@ static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
         for (int i0 = 3; i0-- > 0 && fs.budget;) {
             cvt_idx n0 = dt->tri_adj[3 * t0 + (size_t)i0];
             if ((size_t)n0 >= nt) continue;
-            cvt_idx d0 = dt->tri_v[3 * (size_t)n0 + back_index(dt, n0, (cvt_idx)t0)];
+            /* the vertex of n0 off the shared edge, without reading n0's
+             * neighbours: a sum of indices, modulo 2^32 */
+            const cvt_idx *w0 = dt->tri_v + 3 * (size_t)n0;
+            cvt_idx d0 = (cvt_idx)(w0[0] + w0[1] + w0[2] - v0[NXT(i0)] - v0[PRV(i0)]);
             dt->stats.pred.insquare++;
             if (cvt_insquare_filter_box(p0, p1, p2, box, P(dt, d0)) < 0) continue;
             size_t flips0 = dt->stats.flips;

@@ -184,8 +184,10 @@ static inline int cvt_insquare_beside_(const double *a, const double *b,
 static inline CVT_PRED_INLINE void cvt_insquare_box(const double *a, const double *b,
                                     const double *c, double box[4])
 {
-    double xmin = a[0] < b[0] ? a[0] : b[0], xmax = a[0] < b[0] ? b[0] : a[0];
-    double ymin = a[1] < b[1] ? a[1] : b[1], ymax = a[1] < b[1] ? b[1] : a[1];
+    /* one comparison per minimum and maximum, which compiles to min and
+     * max instructions rather than branches */
+    double xmin = a[0] < b[0] ? a[0] : b[0], xmax = a[0] > b[0] ? a[0] : b[0];
+    double ymin = a[1] < b[1] ? a[1] : b[1], ymax = a[1] > b[1] ? a[1] : b[1];
     box[0] = c[0] < xmin ? c[0] : xmin, box[1] = c[0] > xmax ? c[0] : xmax;
     box[2] = c[1] < ymin ? c[1] : ymin, box[3] = c[1] > ymax ? c[1] : ymax;
 }
