@@ -1257,36 +1257,34 @@ static cvt_idx linf_inside(cvt_dt *dt, linf_flip_state *fs, cvt_idx t)
  * corner: each step flips the edge of the current triangle that q lies
  * beyond (edge 0 of both triangles a flip leaves, opposite the corner kept),
  * which walks the triangle towards q as in the insertion of an edge.  The
- * edges around each flip go on the stack for the Lawson pass after it. */
+ * edges around each flip go on the stack for the Lawson pass after it.
+ * At most LINF_STEPS flips. */
+enum { LINF_STEPS = 16 };
+
 static cvt_status linf_reach(cvt_dt *dt, linf_flip_state *fs, cvt_idx t,
                              cvt_idx q, size_t *top)
 {
     const double *pq = P(dt, q);
-    const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
-    int i = 0;
-    for (int step = 0; step < 16; step++) {
+    for (int step = 0; step < LINF_STEPS; step++) {
         /* q lies beyond one or two edges of t: the first that flips */
         int flipped = 0;
         cvt_idx n = CVT_NONE;
-        for (int j = 0; j < 3 && !flipped; j++) {
-            int e = (i + j) % 3;
-            v = dt->tri_v + 3 * (size_t)t;
+        for (int e = 0; e < 3 && !flipped; e++) {
+            const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
             if (cvt_orient2d(P(dt, v[NXT(e)]), P(dt, v[PRV(e)]), pq, &dt->stats.pred) >= 0)
                 continue;
             n = dt->tri_adj[3 * (size_t)t + e];
             CVT_TRY(linf_flip_push(dt, fs, t, e, top, &flipped));
         }
         if (!flipped) return CVT_OK;
-        /* t = (a, b, d), n = (a, d, c) */
+        /* t = (a, b, d), n = (a, d, c): go on from the one whose edge
+         * opposite a still has q beyond it */
         if (dt->tri_v[3 * (size_t)t + 2] == q) return CVT_OK;
         const cvt_idx *w = dt->tri_v + 3 * (size_t)t;
         if (cvt_orient2d(P(dt, w[1]), P(dt, w[2]), pq, &dt->stats.pred) < 0) continue;
         w = dt->tri_v + 3 * (size_t)n;
-        if (cvt_orient2d(P(dt, w[1]), P(dt, w[2]), pq, &dt->stats.pred) < 0) {
-            t = n;
-            continue;
-        }
-        return CVT_OK;
+        if (cvt_orient2d(P(dt, w[1]), P(dt, w[2]), pq, &dt->stats.pred) >= 0) return CVT_OK;
+        t = n;
     }
     return CVT_OK;
 }
@@ -1301,15 +1299,19 @@ static cvt_status linf_reach(cvt_dt *dt, linf_flip_state *fs, cvt_idx t,
  * (4, 3)).  Without ties, an opposite vertex inside the square across a
  * quadrilateral that is not convex, or a flip cycle stopped by the cap,
  * leave the same kind of triangle (uniform sets of a few thousand points
- * have some).  In each case an opposite vertex of the triangle lies in its
+ * have some).  Such a triangle nearly always has an opposite vertex in its
  * closed conflict region (in L2 that is the classical lemma, that a point
  * inside a circle is seen through an edge whose opposite vertex is inside
- * too; here it is what the failures found had in common), which is what
- * linf_mark records.  Each marked triangle is searched for a vertex strictly
- * inside; one found is brought next to it by linf_reach, and the edges
- * around are settled by Lawson flips, which mark again.  Bounded by the flip
- * caps (counted afresh), the budget and LINF_ROUNDS rounds; for uniform
- * points it costs a few per cent of the flips. */
+ * too; in L-inf it is not a theorem, and a few of the triangles left over on
+ * sets of thousands of points on a few vertical lines lack one), and that
+ * is what linf_mark records.  Each marked triangle is searched for a vertex
+ * strictly inside; one found is brought next to it by linf_reach, and the
+ * edges around are settled by Lawson flips, which mark again.  Bounded by
+ * the flip caps (counted afresh), the budget and LINF_ROUNDS rounds; for
+ * uniform points it costs well under one per cent of the build.  It is a
+ * repair, not a proof: on such vertical-line sets of thousands of points
+ * some triangles stay, where flips cycle through quadrilaterals with three
+ * points on one line. */
 enum { LINF_ROUNDS = 8 };
 
 static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
