@@ -464,12 +464,17 @@ static size_t shrink_cavity(cvt_dt *dt, cvt_idx ip, cvt_idx *cav, size_t k,
         }
     }
     int all_seen = 0; /* p sees every finite edge of bnd */
+    int ghost_edge = 0; /* and some edge of bnd is not finite */
     for (;;) {
         if (!fresh) *m = cavity_boundary(dt, cav, k, bnd);
         fresh = 0;
         int removed = 0, hidden = 0;
+        ghost_edge = 0;
         for (size_t e = 0; e < *m && !removed; e++) {
-            if (bnd[e].u == inf || bnd[e].v == inf) continue;
+            if (bnd[e].u == inf || bnd[e].v == inf) {
+                ghost_edge = 1;
+                continue;
+            }
             if (cvt_orient2d(P(dt, bnd[e].u), P(dt, bnd[e].v), p,
                              &dt->stats.pred) > 0)
                 continue;
@@ -492,8 +497,15 @@ static size_t shrink_cavity(cvt_dt *dt, cvt_idx ip, cvt_idx *cav, size_t k,
         }
         dt->stats.cavity_shrinks++;
     }
-    /* a disk with every vertex on the boundary has k + 2 boundary edges and
-     * each boundary vertex starts exactly one of them */
+    /* A disk with every vertex on the boundary has k + 2 boundary edges and
+     * each boundary vertex starts exactly one of them.  When p sees every
+     * edge (all finite) the second part holds by itself: the boundary is a
+     * union of closed walks, each turning around p a positive number of
+     * times (every edge turns positively about p), and together exactly
+     * once (p is inside), so it is one closed walk without a repeated vertex
+     * (a repeated vertex would split it into two), and then m = k + 2 leaves
+     * no vertex inside. */
+    if (all_seen && !ghost_edge && *m == k + 2) return k;
     int ok = (*m == k + 2);
     for (size_t e = 0; ok && e < *m; e++) dt->first_of[bnd[e].u] = CVT_NONE;
     for (size_t e = 0; ok && e < *m; e++) {
