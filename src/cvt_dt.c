@@ -435,13 +435,40 @@ static size_t cavity_boundary(cvt_dt *dt, const cvt_idx *cav, size_t k,
     return m;
 }
 
+/* L-inf only: triangle t has just left the cavity (its mark cleared); the
+ * boundary bnd[0..*m) loses t's edges to triangles outside and gains the
+ * edges of the cavity triangles next to t, seen from their side.  There is
+ * room: the boundary of a cavity of k triangles has at most 3k edges. */
+static void drop_from_boundary(cvt_dt *dt, cvt_idx t, bedge *bnd, size_t *m)
+{
+    const cvt_idx *adj = dt->tri_adj + 3 * (size_t)t;
+    for (int j = 0; j < 3; j++) {
+        cvt_idx nb = adj[j];
+        if (marked(dt, nb)) {
+            int jj = back_index(dt, nb, t);
+            const cvt_idx *w = dt->tri_v + 3 * (size_t)nb;
+            bnd[*m].u = w[NXT(jj)] & ~MARK;
+            bnd[*m].v = w[PRV(jj)] & ~MARK;
+            bnd[*m].outer = t;
+            bnd[*m].oe = (cvt_idx)j;
+            (*m)++;
+            continue;
+        }
+        for (size_t e = 0; e < *m; e++) {
+            if (bnd[e].outer == nb && dt->tri_adj[3 * (size_t)nb + bnd[e].oe] == t) {
+                bnd[e] = bnd[--*m];
+                break;
+            }
+        }
+    }
+}
+
 /* L-inf only: shrinks the cavity until p sees every boundary edge from inside
  * and the cavity is a disk whose vertices all lie on its boundary.  cav[0] is
  * the located triangle (it contains p) and always stays; `keep` more
  * triangles at cav[1..keep] contain p too (p on their common edge).
  * Ghosts in the cavity join the kept ones.  On entry bnd[0..*m) holds the
- * boundary as the search met it, which is the order cavity_boundary gives
- * (both visit cav in order, edges 0..2).
+ * boundary as the search met it; it is kept up to date as triangles go.
  * Returns the new cavity size; *m the boundary size. */
 static size_t shrink_cavity(cvt_dt *dt, cvt_idx ip, cvt_idx *cav, size_t k,
                             size_t keep, bedge *bnd, size_t *m)
@@ -451,23 +478,20 @@ static size_t shrink_cavity(cvt_dt *dt, cvt_idx ip, cvt_idx *cav, size_t k,
     /* Ghosts in the cavity stay, whatever else goes: which ghosts conflict
      * is decided by exact visibility of their hull edge, the same in both
      * norms, and dropping one would leave a hull edge that p sees, i.e. a
-     * reflex hull (see test_fuzz, tests/data/issue3_linf_hull.xy). */
-    int fresh = 1; /* bnd is the boundary of cav[0..k) in its order */
+     * reflex hull (see test_fuzz, tests/data/issue3_linf_hull.xy).  (The
+     * order of cav and of bnd does not matter below.) */
     for (size_t c = keep + 1; c < k; c++) {
         const cvt_idx *v = dt->tri_v + 3 * (size_t)cav[c];
         if ((v[0] & ~MARK) == inf || v[1] == inf || v[2] == inf) {
             cvt_idx s = cav[keep + 1];
             cav[keep + 1] = cav[c];
             cav[c] = s;
-            if (c != keep + 1) fresh = 0;
             keep++;
         }
     }
     int all_seen = 0; /* p sees every finite edge of bnd */
     int ghost_edge = 0; /* and some edge of bnd is not finite */
     for (;;) {
-        if (!fresh) *m = cavity_boundary(dt, cav, k, bnd);
-        fresh = 0;
         int removed = 0, hidden = 0;
         ghost_edge = 0;
         for (size_t e = 0; e < *m && !removed; e++) {
@@ -490,6 +514,7 @@ static size_t shrink_cavity(cvt_dt *dt, cvt_idx ip, cvt_idx *cav, size_t k,
                 }
             }
             if (!removed) break; /* a kept triangle: give up below */
+            drop_from_boundary(dt, t, bnd, m);
         }
         if (!removed) {
             all_seen = !hidden;
