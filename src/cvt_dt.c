@@ -1107,7 +1107,7 @@ static inline void linf_check_side(cvt_dt *dt, linf_flip_state *fs, cvt_idx t, i
 
 /* Flips edge i of t (finite on both sides) when the cap allows it and the
  * quadrilateral is strictly convex, and pushes the edges around it onto the
- * stack at *top.  Returns 1 when it flipped. */
+ * stack at *top; *flipped tells whether it did. */
 static cvt_status linf_flip_push(cvt_dt *dt, linf_flip_state *fs, cvt_idx t,
                                  int i, size_t *top, int *flipped)
 {
