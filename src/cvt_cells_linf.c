@@ -134,6 +134,8 @@ static inline double piece_tol(const chain *ch, int p, double tol)
  * (room_for_cut), so overflow is a bug, reported by the cell's assertion. */
 typedef struct poly {
     double *x, *y;
+    unsigned char *mk; /* cap + 4 bytes: the vertices' classes in a clip
+                        * (scratch, shared by the two buffers) */
     size_t n, cap;
     int overflow;
 } poly;
@@ -345,14 +347,20 @@ typedef struct octagon {
 
 static void octagon_of(const poly *p, octagon *o)
 {
-    double m[8] = {-INFINITY, -INFINITY, -INFINITY, -INFINITY,
-                   -INFINITY, -INFINITY, -INFINITY, -INFINITY};
+    /* four ranges, x, y, x + y and x - y; the other four sides are their
+     * negated minima (negation is exact) */
+    double xl = INFINITY, xh = -INFINITY, yl = INFINITY, yh = -INFINITY;
+    double ul = INFINITY, uh = -INFINITY, vl = INFINITY, vh = -INFINITY;
+    const double *X = p->x, *Y = p->y;
     for (size_t q = 0; q < p->n; q++) {
-        double x = p->x[q], y = p->y[q];
-        double v[8] = {x, -x, y, -y, x + y, x - y, y - x, -x - y};
-        for (int k = 0; k < 8; k++) m[k] = v[k] > m[k] ? v[k] : m[k];
+        double x = X[q], y = Y[q], u = x + y, v = x - y;
+        xl = x < xl ? x : xl, xh = x > xh ? x : xh;
+        yl = y < yl ? y : yl, yh = y > yh ? y : yh;
+        ul = u < ul ? u : ul, uh = u > uh ? u : uh;
+        vl = v < vl ? v : vl, vh = v > vh ? v : vh;
     }
-    memcpy(o->s, m, sizeof m);
+    o->s[0] = xh, o->s[1] = -xl, o->s[2] = yh, o->s[3] = -yl;
+    o->s[4] = uh, o->s[5] = vh, o->s[6] = -vl, o->s[7] = -ul;
 }
 
 /* The octagon's support in the direction of a piece's normal. */
@@ -385,12 +393,14 @@ static int octagon_inside(const octagon *o, const chain *ch, double tol)
 static void danger_box(const octagon *o, double margin, double box[4])
 {
     const double *s = o->s;
-#define MAX4(a, b, c, d) fmax(fmax(a, b), fmax(c, d))
+#define MAX2(a, b) ((a) > (b) ? (a) : (b))
+#define MAX4(a, b, c, d) MAX2(MAX2(a, b), MAX2(c, d))
     box[0] = -MAX4(2 * s[1], s[6], s[7], 0.0) - margin;
     box[1] = MAX4(2 * s[0], s[4], s[5], 0.0) + margin;
     box[2] = -MAX4(2 * s[3], s[5], s[7], 0.0) - margin;
     box[3] = MAX4(2 * s[2], s[4], s[6], 0.0) + margin;
 #undef MAX4
+#undef MAX2
 }
 
 static inline void swap_poly(poly *a, poly *b)
@@ -416,51 +426,157 @@ typedef struct span {
     int plo, phi;
 } span;
 
+/* The three lines of a three-piece chain as clip_chain reads them: h the
+ * plain half-plane, p and q the pieces at the reflex bend (apex), each with
+ * its tolerance.  A vertex's class: bit 1 beyond h, 2 beyond p, 4 beyond q
+ * (past the tolerance, which is where its snapped value is positive). */
+typedef struct lines {
+    double hx, hy, hc, th, px, py, pc, tp, qx, qy, qc, tq, apx, apy;
+    int h, p, q;
+} lines;
+
+static inline void lines_of(const chain *ch, double tol, lines *L)
+{
+    int r = ch->reflex;
+    L->h = r == 0 ? 2 : 0, L->p = r, L->q = r + 1;
+    L->hx = ch->nx[L->h], L->hy = ch->ny[L->h], L->hc = ch->c[L->h], L->th = piece_tol(ch, L->h, tol);
+    L->px = ch->nx[L->p], L->py = ch->ny[L->p], L->pc = ch->c[L->p], L->tp = piece_tol(ch, L->p, tol);
+    L->qx = ch->nx[L->q], L->qy = ch->ny[L->q], L->qc = ch->c[L->q], L->tq = piece_tol(ch, L->q, tol);
+    L->apx = ch->bx[r], L->apy = ch->by[r];
+}
+
+/* The classes of a vertex outside D (beyond h, or beyond both p and q)
+ * as a bit set over the 8 classes; the same set tells whether an
+ * edge whose ends have classes ma, mb may leave D (ma | mb in it: an end
+ * beyond h, or the edge getting beyond both wedge lines).  Every other
+ * edge is copied as it is (its first vertex). */
+#define OUTSIDE_SET 0xEAu
+static inline unsigned outside_bits(unsigned m) { return (OUTSIDE_SET >> m) & 1; }
+static inline unsigned edge_may_cut(unsigned ma, unsigned mb) { return outside_bits(ma | mb); }
+
+/* The classes of the n vertices of in, into in->mk[0..n), four vertices
+ * at a time in GCC's generic vectors (lowered to whatever the target has;
+ * each lane is the scalar IEEE expression, so the classes do not depend on
+ * it).  The last block reads up to 3 slots past n: room_for_cut keeps the
+ * buffers far larger, and those lanes' bytes are never read. */
+typedef double v4d __attribute__((vector_size(32)));
+typedef long long v4l __attribute__((vector_size(32)));
+
+static inline v4d load4(const double *p)
+{
+    v4d v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static void classify_chain(const poly *in, const lines *L)
+{
+    const double hx = L->hx, hy = L->hy, hc = L->hc, th = L->th;
+    const double px = L->px, py = L->py, pc = L->pc, tp = L->tp;
+    const double qx = L->qx, qy = L->qy, qc = L->qc, tq = L->tq;
+    const double *X = in->x, *Y = in->y;
+    unsigned char *mk = in->mk;
+    for (size_t i = 0; i < in->n; i += 4) {
+        v4d x = load4(X + i), y = load4(Y + i);
+        v4l m = ((hx * x + hy * y - hc > th) & 1) | ((px * x + py * y - pc > tp) & 2) |
+                ((qx * x + qy * y - qc > tq) & 4);
+        for (int k = 0; k < 4; k++) mk[i + k] = (unsigned char)m[k];
+    }
+}
+
+/* What the classes of a polygon's vertices show. */
+enum { SEEN_BEYOND = 1, SEEN_WEDGE = 2, SEEN_EDGE = 4 };
+
+/* The SEEN_ flags of the classified polygon in. */
+static unsigned scan_classes(const poly *in)
+{
+    size_t n = in->n;
+    const unsigned char *mk = in->mk;
+    unsigned f = 0, mp = n ? mk[n - 1] : 0;
+    for (size_t i = 0; i < n; i++) {
+        unsigned m = mk[i];
+        f |= (m & 1) | ((unsigned)((m & 6) == 6) << 1) | edge_may_cut(mp, m) << 2;
+        mp = m;
+    }
+    return f;
+}
+
+/* The first vertex in D of the classified polygon in (n when none is). */
+static inline size_t first_inside(const poly *in)
+{
+    size_t i = 0;
+    while (i < in->n && outside_bits(in->mk[i])) i++;
+    return i;
+}
+
 /* in cut by D = H_h n (H_p u H_q) (a three-piece chain, see the opening
- * comment) in one pass, into out; returns 0 when no vertex lies in D (the
- * caller then takes the two-step path).  The boundary of D is the chain,
- * its pieces in counter-clockwise order about the origin, and in (star-
- * shaped about the origin, counter-clockwise) leaves and re-enters D in
- * that angular order, so between leaving across piece i and re-entering
- * across piece j it follows the chain through bends i..j-1.  Each vertex is
- * classified once per line (snapped values) and every edge reads those;
- * the outside part of an edge is the union of where it is beyond h and
- * where it is in the wedge beyond p and q, with the same tie rules and the
- * same guard for an edge cutting past the reflex bend as clip_wedge. */
-static int clip_chain(const poly *in, const chain *ch, double tol, poly *o)
+ * comment) in one pass, into out, starting at s0, a vertex in D (see
+ * first_inside).  The boundary of D is the chain, its pieces in counter-
+ * clockwise order about the origin, and in (star-shaped about the origin,
+ * counter-clockwise) leaves and re-enters D in that angular order, so
+ * between leaving across piece i and re-entering across piece j it follows
+ * the chain through bends i..j-1.  Each vertex is classified once per line
+ * (snapped values) and every edge reads those; the outside part of an edge
+ * is the union of where it is beyond h and where it is in the wedge beyond
+ * p and q, with the same tie rules and the same guard for an edge cutting
+ * past the reflex bend as clip_wedge.  Most edges cannot leave D
+ * (edge_may_cut): their first vertex is copied and nothing else is done. */
+static void clip_chain(const poly *in, const chain *ch, const lines *L, size_t s0, double tol,
+                       poly *o)
 {
     poly_reset(o);
     size_t n = in->n;
     const double *X = in->x, *Y = in->y;
-    int r = ch->reflex, h = r == 0 ? 2 : 0, p = r, q = r + 1;
-    double hx = ch->nx[h], hy = ch->ny[h], hc = ch->c[h], th = piece_tol(ch, h, tol);
-    double px = ch->nx[p], py = ch->ny[p], pc = ch->c[p], tp = piece_tol(ch, p, tol);
-    double qx = ch->nx[q], qy = ch->ny[q], qc = ch->c[q], tq = piece_tol(ch, q, tol);
-    double apx = ch->bx[r], apy = ch->by[r];
-    size_t s0 = n;
-    for (size_t i = 0; i < n; i++) {
-        double x = X[i], y = Y[i];
-        if (!(hx * x + hy * y - hc > th) && !(px * x + py * y - pc > tp && qx * x + qy * y - qc > tq)) {
-            s0 = i;
-            break;
-        }
-    }
-    if (s0 == n) return 0;
+    const int h = L->h, p = L->p, q = L->q;
+    const double hx = L->hx, hy = L->hy, hc = L->hc, th = L->th;
+    const double px = L->px, py = L->py, pc = L->pc, tp = L->tp;
+    const double qx = L->qx, qy = L->qy, qc = L->qc, tq = L->tq;
+    const double apx = L->apx, apy = L->apy;
+    const unsigned char *mk = in->mk;
     double ax = X[s0], ay = Y[s0];
-    double shA = snap(hx * ax + hy * ay - hc, th), spA = snap(px * ax + py * ay - pc, tp),
-           sqA = snap(qx * ax + qy * ay - qc, tq);
-    int oA = 0, xp = 0; /* A outside D; the piece the boundary left D across */
+    unsigned mA = mk[s0], oA = 0;
+    /* plain: the last vertex emitted is the one before A in the input, so
+     * A needs no merge test (consecutive vertices of a finished polygon are
+     * more than tol apart) */
+    int xp = 0, plain = 0;
     size_t ib = s0;
     for (size_t e = 0; e < n; e++) {
         ib = ib + 1 == n ? 0 : ib + 1;
         double bx = X[ib], by = Y[ib];
-        double shB = snap(hx * bx + hy * by - hc, th), spB = snap(px * bx + py * by - pc, tp),
-               sqB = snap(qx * bx + qy * by - qc, tq);
-        int wA = spA > 0 && sqA > 0, wB = spB > 0 && sqB > 0;
-        int oB = shB > 0 || wB;
-        double ex = bx - ax, ey = by - ay;
-        if (!oA) emit(o, ax, ay, tol);
-        if (oA || oB || shA > 0 || shB > 0 || ((spA > 0 || spB > 0) && (sqA > 0 || sqB > 0))) {
+        unsigned mB = mk[ib], oB = outside_bits(mB);
+        if (!oA) {
+            size_t m0 = o->n;
+            if (plain) emit_next(o, ax, ay);
+            else emit(o, ax, ay, tol);
+            plain = o->n > m0;
+        }
+        /* an edge with neither end outside D and no end beyond h can only
+         * cut past the reflex bend, which needs the bend on its left */
+        if (edge_may_cut(mA, mB) &&
+            (((mA | mB) & 1) || oA || oB ||
+             (bx - ax) * (apy - ay) - (by - ay) * (apx - ax) > 0)) {
+            plain = 0;
+            if (((mA | mB) & 6) != 6) {
+                /* only h can cut here: a plain half-plane crossing (what
+                 * the general case below does with one span) */
+                double shA = snap(hx * ax + hy * ay - hc, th), shB = snap(hx * bx + hy * by - hc, th);
+                double t = cross_t(shA, shB);
+                if (!oA) {
+                    emit(o, ax + t * (bx - ax), ay + t * (by - ay), tol);
+                    xp = h;
+                } else if (!oB) {
+                    for (int m = xp; m < h; m++) emit(o, ch->bx[m], ch->by[m], tol);
+                    emit(o, ax + t * (bx - ax), ay + t * (by - ay), tol);
+                }
+                ax = bx, ay = by, mA = mB, oA = oB;
+                continue;
+            }
+            double shA = snap(hx * ax + hy * ay - hc, th), spA = snap(px * ax + py * ay - pc, tp),
+                   sqA = snap(qx * ax + qy * ay - qc, tq);
+            double shB = snap(hx * bx + hy * by - hc, th), spB = snap(px * bx + py * by - pc, tp),
+                   sqB = snap(qx * bx + qy * by - qc, tq);
+            int wA = spA > 0 && sqA > 0, wB = spB > 0 && sqB > 0;
+            double ex = bx - ax, ey = by - ay;
             span sp[2];
             int ns = 0;
             double l0, l1;
@@ -502,37 +618,21 @@ static int clip_chain(const poly *in, const chain *ch, double tol, poly *o)
                 emit(o, ax + sp[k].hi * ex, ay + sp[k].hi * ey, tol);
             }
         }
-        ax = bx, ay = by, shA = shB, spA = spB, sqA = sqB, oA = oB;
+        ax = bx, ay = by, mA = mB, oA = oB;
     }
     finish(o, tol);
-    return 1;
-}
-
-/* Whether a vertex lies beyond the plain half-plane of a three-piece
- * chain (*beyond) or in its wedge (*wedge), each line with its tolerance. */
-static void outside_tests(const poly *a, const chain *ch, double tol, int *beyond, int *wedge)
-{
-    int r = ch->reflex, h = r == 0 ? 2 : 0, p = r, q = r + 1;
-    double hx = ch->nx[h], hy = ch->ny[h], hc = ch->c[h], th = piece_tol(ch, h, tol);
-    double px = ch->nx[p], py = ch->ny[p], pc = ch->c[p], tp = piece_tol(ch, p, tol);
-    double qx = ch->nx[q], qy = ch->ny[q], qc = ch->c[q], tq = piece_tol(ch, q, tol);
-    int be = 0, we = 0;
-    for (size_t k = 0; k < a->n; k++) {
-        double x = a->x[k], y = a->y[k];
-        be |= hx * x + hy * y - hc > th;
-        we |= px * x + py * y - pc > tp && qx * x + qy * y - qc > tq;
-    }
-    *beyond = be, *wedge = we;
 }
 
 /* *a cut by the dominance region of the chain's owner, ping-ponging
- * through b; the result ends in *a; returns 1 when it may have clipped.  A
- * three-piece chain cuts in one pass (clip_chain); with sure = 0 a scan
- * first leaves alone a polygon inside the region, the common case for the
- * farther candidates (no vertex beyond the plain half-plane, none in the
- * wedge, and the wedge's apex not inside the polygon, the one way the
- * wedge can take a part without holding a vertex).  The two-step path
- * (half-plane, then wedge) is kept for a polygon with no vertex in D. */
+ * through b; the result ends in *a; returns 1 when it may have changed.
+ * The vertices are classified once (classify_chain): when no edge can leave D
+ * the polygon stays as it is; with sure = 0 (the certificate's candidates,
+ * which mostly take nothing) it also stays when no vertex is beyond the
+ * plain half-plane, none in the wedge, and the wedge's apex is not inside
+ * the polygon, the one way the wedge can take a part without holding a
+ * vertex.  A three-piece chain then cuts in one pass (clip_chain); the
+ * two-step path (half-plane, then wedge) is kept for a polygon with no
+ * vertex in D. */
 static int clip_dominance(poly *a, poly *b, const chain *ch, double tol, int sure)
 {
     if (ch->np == 1) {
@@ -545,35 +645,38 @@ static int clip_dominance(poly *a, poly *b, const chain *ch, double tol, int sur
         a->overflow |= b->overflow;
         return 1;
     }
-    int r = ch->reflex, h = r == 0 ? 2 : 0; /* h: the plain half-plane */
-    int p = r, q = r + 1;                  /* the pieces at the reflex bend */
-    double hx = ch->nx[h], hy = ch->ny[h], hc = ch->c[h], th = piece_tol(ch, h, tol);
-    double px = ch->nx[p], py = ch->ny[p], pc = ch->c[p], tp = piece_tol(ch, p, tol);
-    double qx = ch->nx[q], qy = ch->ny[q], qc = ch->c[q], tq = piece_tol(ch, q, tol);
-    /* a vertex beyond h, a vertex in the wedge, or the reflex bend inside
-     * the polygon: the ways D can take something (not asked for the
-     * candidates that nearly always cut, the 1-ring: clip_chain finds out) */
+    lines L;
+    lines_of(ch, tol, &L);
+    classify_chain(a, &L);
+    size_t s0 = first_inside(a);
     int beyond = 0, wedge = 0;
     if (!sure) {
-        outside_tests(a, ch, tol, &beyond, &wedge);
-        if (!beyond && !wedge && !apex_inside(a, ch->bx[r], ch->by[r])) return 0;
+        /* the 1-ring nearly always cuts: its scan is left out */
+        unsigned f = scan_classes(a);
+        if (!(f & SEEN_EDGE)) return 0;
+        beyond = (f & SEEN_BEYOND) != 0, wedge = (f & SEEN_WEDGE) != 0;
+        if (!beyond && !wedge && !apex_inside(a, L.apx, L.apy)) return 0;
     }
-    if (clip_chain(a, ch, tol, b)) {
+    if (s0 < a->n) {
+        clip_chain(a, ch, &L, s0, tol, b);
         swap_poly(a, b);
         a->overflow |= b->overflow;
         return 1;
     }
     /* no vertex in D: the two-step path */
-    if (sure) outside_tests(a, ch, tol, &beyond, &wedge);
+    if (sure) {
+        unsigned f = scan_classes(a);
+        beyond = (f & SEEN_BEYOND) != 0, wedge = (f & SEEN_WEDGE) != 0;
+    }
     if (beyond) {
-        clip_half(a, hx, hy, hc, th, tol, b);
+        clip_half(a, L.hx, L.hy, L.hc, L.th, tol, b);
         swap_poly(a, b);
         a->overflow |= b->overflow;
         if (a->overflow || a->n == 0) return 1;
-        wedge = vertex_in_wedge(a, px, py, pc, tp, qx, qy, qc, tq);
+        wedge = vertex_in_wedge(a, L.px, L.py, L.pc, L.tp, L.qx, L.qy, L.qc, L.tq);
     }
-    if (!wedge && !apex_inside(a, ch->bx[r], ch->by[r])) return beyond;
-    clip_wedge(a, px, py, pc, tp, qx, qy, qc, tq, ch->bx[r], ch->by[r], tol, b);
+    if (!wedge && !apex_inside(a, L.apx, L.apy)) return beyond;
+    clip_wedge(a, L.px, L.py, L.pc, L.tp, L.qx, L.qy, L.qc, L.tq, L.apx, L.apy, tol, b);
     swap_poly(a, b);
     a->overflow |= b->overflow;
     return 1;
@@ -620,14 +723,18 @@ static inline double linf(double dx, double dy)
     return dx > dy ? dx : dy;
 }
 
-/* The two polygon buffers in the scratch arrays. */
-static void halves(cvt_cells *c, poly *a, poly *b)
+/* The two polygon buffers in the scratch arrays, and the class bytes of a
+ * clip's input in c->cc_in (the L2 cells' flags, unused here). */
+static cvt_status halves(cvt_cells *c, poly *a, poly *b)
 {
     size_t half = c->cap_s / 2;
+    if (half + 8 > c->cap_in) CVT_TRY(cvt_grow(c->alloc, (void **)&c->cc_in, &c->cap_in, half + 8, 1));
     a->x = c->sx, a->y = c->sy, a->cap = half, a->overflow = 0;
     b->x = c->sx + half, b->y = c->sy + half, b->cap = half, b->overflow = 0;
+    a->mk = b->mk = c->cc_in;
     poly_reset(a);
     poly_reset(b);
+    return CVT_OK;
 }
 
 /* Makes room for one more cut of *a: a half-plane clip emits at most 2
@@ -640,7 +747,7 @@ static cvt_status room_for_cut(cvt_cells *c, poly *a, poly *b)
     CVT_TRY(cvt_cells_reserve_scratch(c, need));
     memmove(c->sx, c->sx + off, n * sizeof(double));
     memmove(c->sy, c->sy + off, n * sizeof(double));
-    halves(c, a, b);
+    CVT_TRY(halves(c, a, b));
     a->n = n;
     return CVT_OK;
 }
@@ -878,7 +985,7 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     size_t nd = dom->loop_start[1];
     CVT_TRY(cvt_cells_reserve_scratch(c, nd + 64));
     poly a, b;
-    halves(c, &a, &b);
+    CVT_TRY(halves(c, &a, &b));
     for (size_t q = 0; q < nd; q++) emit(&a, dom->x[q] - gx, dom->y[q] - gy, tol);
     finish(&a, tol);
     /* R is brought up to date only when it could stop the loop: a stale
