@@ -170,6 +170,29 @@ static inline void emit_next(poly *o, double x, double y)
     o->x[n] = x, o->y[n] = y, o->n = n + 1;
 }
 
+/* Appends in's vertices X, Y [i, j), each following the one before it in
+ * a finished polygon: once one is kept (or *plain says the last vertex kept
+ * is the one before i), the rest need no merge test and go in as a block.
+ * *plain ends set when the last one went in. */
+static inline void emit_run(poly *o, const double *X, const double *Y, size_t i, size_t j,
+                            int *plain, double tol)
+{
+    for (; i < j && !*plain; i++) {
+        size_t m0 = o->n;
+        emit(o, X[i], Y[i], tol);
+        *plain = o->n > m0;
+    }
+    if (i == j) return;
+    size_t k = j - i;
+    if (o->n + k > o->cap) {
+        o->overflow = 1;
+        return;
+    }
+    memcpy(o->x + o->n, X + i, k * sizeof *X);
+    memcpy(o->y + o->n, Y + i, k * sizeof *Y);
+    o->n += k;
+}
+
 /* Merges the last vertices with the first; fewer than 3 left means empty. */
 static inline void finish(poly *o, double tol)
 {
@@ -533,17 +556,35 @@ static void clip_chain(const poly *in, const chain *ch, const lines *L, size_t s
     const double qx = L->qx, qy = L->qy, qc = L->qc, tq = L->tq;
     const double apx = L->apx, apy = L->apy;
     const unsigned char *mk = in->mk;
-    double ax = X[s0], ay = Y[s0];
-    unsigned mA = mk[s0], oA = 0;
     /* plain: the last vertex emitted is the one before A in the input, so
      * A needs no merge test (consecutive vertices of a finished polygon are
      * more than tol apart) */
     int xp = 0, plain = 0;
-    size_t ib = s0;
-    for (size_t e = 0; e < n; e++) {
-        ib = ib + 1 == n ? 0 : ib + 1;
-        double bx = X[ib], by = Y[ib];
-        unsigned mB = mk[ib], oB = outside_bits(mB);
+    size_t ia = s0;
+    for (size_t e = 0; e < n;) {
+        size_t ib = ia + 1 == n ? 0 : ia + 1;
+        unsigned mA = mk[ia], mB = mk[ib];
+        if (!edge_may_cut(mA, mB)) {
+            /* a run of edges that cannot leave D: their first vertices
+             * (all in D) are copied */
+            size_t k = 1, jb = ib;
+            while (e + k < n) {
+                size_t jn = jb + 1 == n ? 0 : jb + 1;
+                if (edge_may_cut(mk[jb], mk[jn])) break;
+                jb = jn, k++;
+            }
+            if (ia + k <= n) {
+                emit_run(o, X, Y, ia, ia + k, &plain, tol);
+            } else {
+                emit_run(o, X, Y, ia, n, &plain, tol);
+                emit_run(o, X, Y, 0, ia + k - n, &plain, tol);
+            }
+            e += k, ia = jb;
+            continue;
+        }
+        double ax = X[ia], ay = Y[ia], bx = X[ib], by = Y[ib];
+        unsigned oA = outside_bits(mA), oB = outside_bits(mB);
+        e++, ia = ib;
         if (!oA) {
             size_t m0 = o->n;
             if (plain) emit_next(o, ax, ay);
@@ -552,9 +593,7 @@ static void clip_chain(const poly *in, const chain *ch, const lines *L, size_t s
         }
         /* an edge with neither end outside D and no end beyond h can only
          * cut past the reflex bend, which needs the bend on its left */
-        if (edge_may_cut(mA, mB) &&
-            (((mA | mB) & 1) || oA || oB ||
-             (bx - ax) * (apy - ay) - (by - ay) * (apx - ax) > 0)) {
+        if (((mA | mB) & 1) || oA || oB || (bx - ax) * (apy - ay) - (by - ay) * (apx - ax) > 0) {
             plain = 0;
             if (((mA | mB) & 6) != 6) {
                 /* only h can cut here: a plain half-plane crossing (what
@@ -568,7 +607,6 @@ static void clip_chain(const poly *in, const chain *ch, const lines *L, size_t s
                     for (int m = xp; m < h; m++) emit(o, ch->bx[m], ch->by[m], tol);
                     emit(o, ax + t * (bx - ax), ay + t * (by - ay), tol);
                 }
-                ax = bx, ay = by, mA = mB, oA = oB;
                 continue;
             }
             double shA = snap(hx * ax + hy * ay - hc, th), spA = snap(px * ax + py * ay - pc, tp),
@@ -618,7 +656,6 @@ static void clip_chain(const poly *in, const chain *ch, const lines *L, size_t s
                 emit(o, ax + sp[k].hi * ex, ay + sp[k].hi * ey, tol);
             }
         }
-        ax = bx, ay = by, mA = mB, oA = oB;
     }
     finish(o, tol);
 }
