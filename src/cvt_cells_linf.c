@@ -23,10 +23,15 @@
  * Construction.  Cell i is the domain polygon, relative to x_i, cut by D_ij
  * for every generator j with |x_j - x_i| <= 2R, R the current L-inf reach
  * of the polygon (radius of security: a farther generator cannot take any
- * of it, see cell_of).  The candidates come from the triangulation, which
+ * of it, see ring_cut and cell_of).  The candidates come from the
+ * triangulation, which
  * here need only be a valid triangulation of the points, not an L-inf
  * Delaunay one (tests/test_cells_linf.c measures how far it is from that):
- *   1. the 1-ring of i, nearest first: almost always the whole answer;
+ *   1. the 1-ring of i: almost always the whole answer.  Its polygon is
+ *      read off the fan (circumsquare centres joined by the bisector
+ *      pieces, see dual_cell) and checked to be the ring's intersection;
+ *      a fan that fails (not L-inf Delaunay there, ties, the domain's
+ *      boundary) is clipped instead, nearest neighbour first;
  *   2. the certificate: a flood over triangles from i's fan that crosses
  *      every triangle whose bounding box meets the square |y - x_i| <= 2R.
  *      Each vertex it meets within 2R cuts the cell too.  The flood reaches
@@ -821,6 +826,7 @@ typedef struct builder {
     grid gr;
     uint32_t *vmark; /* n_points + 1: the cell that last met the vertex */
     uint32_t *tmark; /* n_tri: the cell whose flood last queued the triangle */
+    int box;         /* the domain is its bounding box */
 } builder;
 
 /* Grid bucket counts above this send the certificate to the flood. */
@@ -953,13 +959,241 @@ static cvt_status flood(builder *B, cvt_idx i, uint32_t s, cvt_idx seed, size_t 
     return CVT_OK;
 }
 
+/* The clipping path: the domain polygon cut by D_ij for each j of the
+ * 1-ring c->fan[0..m), nearest first (the ring is reordered so), with the
+ * radius of security: with R the polygon's current reach, for y in it and
+ * |x_j - x_i| > 2R, |y - x_j| >= |x_j - x_i| - |y - x_i| > 2R - R >=
+ * |y - x_i|, so j takes nothing (R only shrinks as cuts are made). */
+static cvt_status ring_cut(builder *B, const double *g, size_t m, poly *a, poly *b)
+{
+    const cvt_domain *dom = B->dom;
+    cvt_cells *c = B->c;
+    const double *xy = B->dt->xy;
+    const double tol = B->tol, gx = g[0], gy = g[1];
+    /* nearest first (insertion sort: the ring is short), so that the
+     * polygon shrinks early */
+    for (size_t e = 1; e < m; e++) {
+        cvt_idx j = c->fan[e];
+        double d = linf(xy[2 * (size_t)j] - gx, xy[2 * (size_t)j + 1] - gy);
+        size_t r = e;
+        while (r > 0) {
+            cvt_idx h = c->fan[r - 1];
+            if (linf(xy[2 * (size_t)h] - gx, xy[2 * (size_t)h + 1] - gy) <= d) break;
+            c->fan[r] = h;
+            r--;
+        }
+        c->fan[r] = j;
+    }
+    size_t nd = dom->loop_start[1];
+    poly_reset(a);
+    for (size_t q = 0; q < nd; q++) emit(a, dom->x[q] - gx, dom->y[q] - gy, tol);
+    finish(a, tol);
+    /* R is brought up to date only when it could stop the loop: a stale
+     * (larger) R just lets a neighbour that takes nothing cut, which
+     * changes nothing */
+    double R = reach(a);
+    int cut, fresh = 1;
+    for (size_t e = 0; e < m && a->n; e++) {
+        const double *xj = xy + 2 * (size_t)c->fan[e];
+        double d = linf(xj[0] - gx, xj[1] - gy);
+        if (d > 2 * R + tol && !fresh) R = reach(a), fresh = 1;
+        if (d > 2 * R + tol) break;
+        CVT_TRY(cut_by(B, a, b, g, xj, NULL, &cut));
+        fresh = 0;
+    }
+    return CVT_OK;
+}
+
+/* The dual path.  Most cells are made without clipping, from the fan of
+ * the triangulation: with x_i at the origin and j_0 .. j_{m-1} the 1-ring
+ * in counter-clockwise order, c_e is the centre of the circumsquare of
+ * (x_i, j_e, j_{e+1}), and the candidate polygon P walks the bisector chain
+ * of (i, j_e) from c_{e-1} to c_e through the bends between them.  P is
+ * taken only when it proves to be D_{i,j_0} n .. n D_{i,j_{m-1}} itself,
+ * which is what the clipping of the 1-ring gives, by these checks (all
+ * up to the clipping's tolerances):
+ *   - each c_e lies on the chains of j_e and j_{e+1}, and each chain is
+ *     walked forwards (u, its counter-clockwise parameter, grows), so every
+ *     edge of P lies on the bisector of i and a ring vertex;
+ *   - every edge turns counter-clockwise about the origin and P winds once
+ *     around it: P is star-shaped about the origin;
+ *   - P lies in every D_{i,j_e} (no vertex outside; no edge that can cut
+ *     past a reflex bend, as in the clipping) and inside the domain.
+ * Then P is in the intersection, and nothing of the intersection is
+ * outside P: a ray from the origin leaves P across the chain of some j_e,
+ * and beyond that point it is outside D_{i,j_e} (D is star-shaped about the
+ * origin, its boundary crossed once).  Nothing here asks the triangulation
+ * to be L-inf Delaunay: a fan that is not fails a check (or is caught by
+ * the certificate, which runs on P as on a clipped polygon).  Open fans,
+ * ties that leave a square sliding or no square at all, and anything else
+ * unusual go to the clipping. */
+enum { DUAL_MAX = 24 };
+
+/* Counter-clockwise parameter along a chain: the middle piece's heading
+ * (-ny, nx), which every piece advances along. */
+static inline double chain_u(const chain *ch, double x, double y)
+{
+    int m = ch->np == 3 ? 1 : 0;
+    return -ch->ny[m] * x + ch->nx[m] * y;
+}
+
+/* 1 when (x, y) lies on the chain, up to the line's tolerance; *u its
+ * parameter. */
+static inline int on_chain(const chain *ch, double x, double y, double tol, double *u)
+{
+    double uu = chain_u(ch, x, y);
+    int p = 0;
+    if (ch->np == 3) {
+        double u0 = chain_u(ch, ch->bx[0], ch->by[0]), u1 = chain_u(ch, ch->bx[1], ch->by[1]);
+        p = uu < u0 ? 0 : uu > u1 ? 2 : 1;
+    }
+    *u = uu;
+    return fabs(ch->nx[p] * x + ch->ny[p] * y - ch->c[p]) <= piece_tol(ch, p, tol);
+}
+
+/* The centre of the smallest square with the origin, p and q on its
+ * boundary, when it is unique (pred_linf.c, section 5: the middle point of
+ * the wide direction on the top or the bottom side); 0 otherwise.  Rounded
+ * arithmetic: the result is only a candidate, checked by on_chain. */
+static int centre3(double px, double py, double qx, double qy, double *cx, double *cy)
+{
+    double x0 = px < qx ? px : qx, x1 = px < qx ? qx : px;
+    double y0 = py < qy ? py : qy, y1 = py < qy ? qy : py;
+    x0 = x0 < 0 ? x0 : 0, x1 = x1 > 0 ? x1 : 0;
+    y0 = y0 < 0 ? y0 : 0, y1 = y1 > 0 ? y1 : 0;
+    double w = x1 - x0, h = y1 - y0;
+    /* in the wide direction, the one point strictly between the extremes */
+    double ma, mb;
+    if (w >= h) {
+        if (px > x0 && px < x1) ma = px, mb = py;
+        else if (qx > x0 && qx < x1) ma = qx, mb = qy;
+        else if (x0 < 0 && x1 > 0) ma = 0, mb = 0;
+        else return w == h && w > 0 ? (*cx = 0.5 * x0 + 0.5 * x1, *cy = 0.5 * y0 + 0.5 * y1, 1) : 0;
+        (void)ma;
+        *cx = 0.5 * x0 + 0.5 * x1;
+        if (mb == y1) *cy = y1 - 0.5 * w;
+        else if (mb == y0) *cy = y0 + 0.5 * w;
+        else return 0;
+        return 1;
+    }
+    if (py > y0 && py < y1) ma = px, mb = py;
+    else if (qy > y0 && qy < y1) ma = qx, mb = qy;
+    else if (y0 < 0 && y1 > 0) ma = 0, mb = 0;
+    else return 0;
+    (void)mb;
+    *cy = 0.5 * y0 + 0.5 * y1;
+    if (ma == x1) *cx = x1 - 0.5 * h;
+    else if (ma == x0) *cx = x0 + 0.5 * h;
+    else return 0;
+    return 1;
+}
+
+/* P inside every D_{i,j_e}: no vertex outside, no edge that may cut past a
+ * reflex bend (the tests of clip_chain, without the benefit of doubt).
+ * Four edges at a time; a->x[n..n+3] (room the caller keeps) are set to
+ * the first vertex, so the blocks wrap around and the padding lanes repeat
+ * vertex 0 on a zero-length edge, which cuts nothing. */
+static int inside_all(poly *a, const chain *ch, size_t m, double tol)
+{
+    size_t n = a->n;
+    double *X = a->x, *Y = a->y;
+    for (int k = 0; k < 4; k++) X[n + k] = X[0], Y[n + k] = Y[0];
+    for (size_t e = 0; e < m; e++) {
+        const chain *h = ch + e;
+        if (h->np == 1) {
+            double nx = h->nx[0], ny = h->ny[0], c = h->c[0], tl = piece_tol(h, 0, tol);
+            for (size_t q = 0; q < n; q++)
+                if (nx * X[q] + ny * Y[q] - c > tl) return 0;
+            continue;
+        }
+        lines L;
+        lines_of(h, tol, &L);
+        v4l bad = {0, 0, 0, 0};
+        for (size_t i = 0; i < n; i += 4) {
+            v4d xa = load4(X + i), ya = load4(Y + i), xb = load4(X + i + 1), yb = load4(Y + i + 1);
+            v4l ha = L.hx * xa + L.hy * ya - L.hc > L.th;
+            v4l pa = L.px * xa + L.py * ya - L.pc > L.tp, qa = L.qx * xa + L.qy * ya - L.qc > L.tq;
+            v4l pb = L.px * xb + L.py * yb - L.pc > L.tp, qb = L.qx * xb + L.qy * yb - L.qc > L.tq;
+            v4l left = (xb - xa) * (L.apy - ya) - (yb - ya) * (L.apx - xa) > 0;
+            bad |= ha | (pa & qa) | ((pa | pb) & (qa | qb) & left);
+        }
+        if (bad[0] | bad[1] | bad[2] | bad[3]) return 0;
+    }
+    return 1;
+}
+
+/* P strictly inside the domain (by more than tol); g: the generator. */
+static int inside_domain(const builder *B, const poly *a, const double *g)
+{
+    const cvt_domain *dom = B->dom;
+    const double tol = B->tol;
+    if (B->box) {
+        double x0 = dom->xmin - g[0] + tol, x1 = dom->xmax - g[0] - tol;
+        double y0 = dom->ymin - g[1] + tol, y1 = dom->ymax - g[1] - tol;
+        for (size_t q = 0; q < a->n; q++)
+            if (!(a->x[q] > x0 && a->x[q] < x1 && a->y[q] > y0 && a->y[q] < y1)) return 0;
+        return 1;
+    }
+    size_t nd = dom->loop_start[1];
+    for (size_t k = 0, l = nd - 1; k < nd; l = k++) {
+        double ex = dom->x[k] - dom->x[l], ey = dom->y[k] - dom->y[l];
+        double ox = dom->x[l] - g[0], oy = dom->y[l] - g[1];
+        double el = sqrt(ex * ex + ey * ey);
+        for (size_t q = 0; q < a->n; q++)
+            if (!(ex * (a->y[q] - oy) - ey * (a->x[q] - ox) > tol * el)) return 0;
+    }
+    return 1;
+}
+
+/* The candidate polygon of the fan ring[0..m) (counter-clockwise, closed)
+ * into *a, checked; 1 when it is D_{i,j_0} n .. n D_{i,j_{m-1}} (see the
+ * comment above), 0 when the clipping must make the cell. */
+static int dual_cell(const builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a)
+{
+    const double *xy = B->dt->xy;
+    const double tol = B->tol;
+    chain ch[DUAL_MAX];
+    double cx[DUAL_MAX], cy[DUAL_MAX];
+    if (m < 3 || m > DUAL_MAX) return 0;
+    for (size_t e = 0; e < m; e++) make_chain(g, xy + 2 * (size_t)ring[e], g[0], g[1], ch + e);
+    for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1) {
+        const double *p = xy + 2 * (size_t)ring[e], *q = xy + 2 * (size_t)ring[f];
+        if (!centre3(p[0] - g[0], p[1] - g[1], q[0] - g[0], q[1] - g[1], cx + e, cy + e))
+            return 0;
+    }
+    poly_reset(a);
+    for (size_t e = 0, d = m - 1; e < m; d = e++) {
+        const chain *h = ch + e;
+        double u0, u1;
+        if (!on_chain(h, cx[d], cy[d], tol, &u0) || !on_chain(h, cx[e], cy[e], tol, &u1))
+            return 0;
+        if (u0 > u1 + tol) return 0;
+        emit(a, cx[d], cy[d], tol);
+        for (int k = 0; k + 1 < h->np; k++) {
+            double ub = chain_u(h, h->bx[k], h->by[k]);
+            if (ub > u0 && ub < u1) emit(a, h->bx[k], h->by[k], tol);
+        }
+    }
+    finish(a, tol);
+    size_t n = a->n;
+    if (n < 3 || a->overflow) return 0;
+    /* star-shaped: every edge counter-clockwise, one turn */
+    int turns = 0;
+    for (size_t q = 0, r = n - 1; q < n; r = q++) {
+        double x0 = a->x[r], y0 = a->y[r], x1 = a->x[q], y1 = a->y[q];
+        if (!(x0 * y1 - y0 * x1 > 0)) return 0;
+        turns += y0 < 0 && y1 >= 0;
+    }
+    if (turns != 1) return 0;
+    return inside_domain(B, a, g) && inside_all(a, ch, m, tol);
+}
+
 /* The cell of generator i (stamp s: its place in the order cells are made,
  * plus one), appended to c->vx, c->vy at *cur.
  *
- * 1. The 1-ring, nearest first, with the radius of security: with R the
- *    polygon's current reach, for y in it and |x_j - x_i| > 2R, |y - x_j|
- *    >= |x_j - x_i| - |y - x_i| > 2R - R >= |y - x_i|, so j takes nothing
- *    (R only shrinks as cuts are made).
+ * 1. The 1-ring: the polygon of the dual path (dual_cell) when its checks
+ *    pass, else the domain clipped by the ring (ring_cut).  Either way the
+ *    polygon is the domain cut by D_ij for every j of the ring.
  * 2. The certificate: every generator that can take a part of the polygon
  *    lies in its danger box (danger_box, inside the square of radius 2R);
  *    those the grid holds there, outside the 1-ring, are tested (octagon
@@ -991,11 +1225,13 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     /* the 1-ring, and one finite triangle of the fan to start a flood */
     cvt_idx t0 = dt->vert_tri[i], t = t0, seed = CVT_NONE;
     size_t m = 0;
+    int closed = 1;
     do {
         const cvt_idx *v = tv + 3 * (size_t)t;
         int k = v[0] == i ? 0 : v[1] == i ? 1 : v[2] == i ? 2 : -1;
         CVT_ASSERT(k >= 0 && m <= limit);
         if (t < nt) seed = t;
+        else closed = 0;
         cvt_idx j = v[NXT(k)];
         if (j != inf) {
             if (m + 1 >= c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
@@ -1004,40 +1240,12 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
         t = ta[3 * (size_t)t + NXT(k)];
     } while (t != t0);
     CVT_ASSERT(seed != CVT_NONE);
-    /* nearest first (insertion sort: the ring is short), so that the
-     * polygon shrinks early */
-    for (size_t e = 1; e < m; e++) {
-        cvt_idx j = c->fan[e];
-        double d = linf(xy[2 * (size_t)j] - gx, xy[2 * (size_t)j + 1] - gy);
-        size_t r = e;
-        while (r > 0) {
-            cvt_idx h = c->fan[r - 1];
-            if (linf(xy[2 * (size_t)h] - gx, xy[2 * (size_t)h + 1] - gy) <= d) break;
-            c->fan[r] = h;
-            r--;
-        }
-        c->fan[r] = j;
-    }
-
     size_t nd = dom->loop_start[1];
-    CVT_TRY(cvt_cells_reserve_scratch(c, nd + 64));
+    CVT_TRY(cvt_cells_reserve_scratch(c, (nd > 3 * m ? nd : 3 * m) + 64));
     poly a, b;
     CVT_TRY(halves(c, &a, &b));
-    for (size_t q = 0; q < nd; q++) emit(&a, dom->x[q] - gx, dom->y[q] - gy, tol);
-    finish(&a, tol);
-    /* R is brought up to date only when it could stop the loop: a stale
-     * (larger) R just lets a neighbour that takes nothing cut, which
-     * changes nothing */
-    double R = reach(&a);
-    int cut, fresh = 1;
-    for (size_t e = 0; e < m && a.n; e++) {
-        const double *xj = xy + 2 * (size_t)c->fan[e];
-        double d = linf(xj[0] - gx, xj[1] - gy);
-        if (d > 2 * R + tol && !fresh) R = reach(&a), fresh = 1;
-        if (d > 2 * R + tol) break;
-        CVT_TRY(cut_by(B, &a, &b, g, xj, NULL, &cut));
-        fresh = 0;
-    }
+    int cut;
+    if (!(closed && dual_cell(B, g, c->fan, m, &a))) CVT_TRY(ring_cut(B, g, m, &a, &b));
 
     /* the certificate */
     octagon o;
@@ -1083,6 +1291,12 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
     builder B;
     memset(&B, 0, sizeof B);
     B.dt = dt, B.dom = dom, B.c = c, B.tol = 64.0 * DBL_EPSILON * (w > h ? w : h);
+    if (dom->n_loops == 1 && dom->loop_start[1] == 4) {
+        B.box = 1;
+        for (size_t q = 0; q < 4; q++)
+            B.box &= (dom->x[q] == dom->xmin || dom->x[q] == dom->xmax) &&
+                     (dom->y[q] == dom->ymin || dom->y[q] == dom->ymax);
+    }
     uint32_t *count;
     CVT_TRY(build_grid(&B, &count));
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, 16 * n + 64));
