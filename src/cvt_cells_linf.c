@@ -1088,38 +1088,51 @@ static int centre3(double px, double py, double qx, double qy, double *cx, doubl
     return 1;
 }
 
-/* P inside every D_{i,j_e}: no vertex outside, no edge that may cut past a
- * reflex bend (the tests of clip_chain, without the benefit of doubt).
- * Four edges at a time; a->x[n..n+3] (room the caller keeps) are set to
- * the first vertex, so the blocks wrap around and the padding lanes repeat
- * vertex 0 on a zero-length edge, which cuts nothing. */
-static int inside_all(poly *a, const chain *ch, size_t m, double tol)
+/* P inside every D_{i,j_e}.  A chain of one piece (aligned or diagonal
+ * pair, the tie rule's line) is a half-plane: every vertex inside it.  For
+ * the others D_{i,j} = { y : |y| <= |y - x_j| } (no ties: the equidistant
+ * set is the chain), so an edge y0 y1 of P is inside when x_j is strictly
+ * inside none of the squares S(y) = { z : |z - y| < |y| } of its points.
+ * The edge lies on one piece of a chain, along which |y| is affine, so
+ * S(y0 + t (y1 - y0)) = (1 - t) S(y0) + t S(y1) (Minkowski sums of one
+ * convex square): the squares of the edge lie in the convex hull of the
+ * two end squares, and x_j outside their bounding box (up to 4 tol) is
+ * enough.  rx, ry: the ring, relative to x_i. */
+static int inside_all(const poly *a, const chain *ch, const double *rx, const double *ry,
+                      size_t m, double tol)
 {
     size_t n = a->n;
-    double *X = a->x, *Y = a->y;
-    for (int k = 0; k < 4; k++) X[n + k] = X[0], Y[n + k] = Y[0];
+    const double *X = a->x, *Y = a->y;
+    double jx[DUAL_MAX + 3], jy[DUAL_MAX + 3];
+    size_t k = 0;
     for (size_t e = 0; e < m; e++) {
         const chain *h = ch + e;
-        if (h->np == 1) {
-            double nx = h->nx[0], ny = h->ny[0], c = h->c[0], tl = piece_tol(h, 0, tol);
-            for (size_t q = 0; q < n; q++)
-                if (nx * X[q] + ny * Y[q] - c > tl) return 0;
+        if (h->np == 3) {
+            jx[k] = rx[e], jy[k] = ry[e], k++;
             continue;
         }
-        lines L;
-        lines_of(h, tol, &L);
-        v4l bad = {0, 0, 0, 0};
-        for (size_t i = 0; i < n; i += 4) {
-            v4d xa = load4(X + i), ya = load4(Y + i), xb = load4(X + i + 1), yb = load4(Y + i + 1);
-            v4l ha = L.hx * xa + L.hy * ya - L.hc > L.th;
-            v4l pa = L.px * xa + L.py * ya - L.pc > L.tp, qa = L.qx * xa + L.qy * ya - L.qc > L.tq;
-            v4l pb = L.px * xb + L.py * yb - L.pc > L.tp, qb = L.qx * xb + L.qy * yb - L.qc > L.tq;
-            v4l left = (xb - xa) * (L.apy - ya) - (yb - ya) * (L.apx - xa) > 0;
-            bad |= ha | (pa & qa) | ((pa | pb) & (qa | qb) & left);
-        }
-        if (bad[0] | bad[1] | bad[2] | bad[3]) return 0;
+        double nx = h->nx[0], ny = h->ny[0], c = h->c[0], tl = piece_tol(h, 0, tol);
+        for (size_t q = 0; q < n; q++)
+            if (nx * X[q] + ny * Y[q] - c > tl) return 0;
     }
-    return 1;
+    if (k == 0) return 1;
+    /* four ring vertices at a time; the padding lies outside every box */
+    for (; k % 4; k++) jx[k] = INFINITY, jy[k] = INFINITY;
+    v4l bad = {0, 0, 0, 0};
+    const double t4 = 4 * tol;
+    double x0 = X[n - 1], y0 = Y[n - 1], r0 = linf(x0, y0);
+    for (size_t q = 0; q < n; q++) {
+        double x1 = X[q], y1 = Y[q], r1 = linf(x1, y1);
+        double lx = x0 - r0 < x1 - r1 ? x0 - r0 : x1 - r1, hx = x0 + r0 > x1 + r1 ? x0 + r0 : x1 + r1;
+        double ly = y0 - r0 < y1 - r1 ? y0 - r0 : y1 - r1, hy = y0 + r0 > y1 + r1 ? y0 + r0 : y1 + r1;
+        lx += t4, hx -= t4, ly += t4, hy -= t4;
+        for (size_t e = 0; e < k; e += 4) {
+            v4d u = load4(jx + e), v = load4(jy + e);
+            bad |= (u > lx) & (u < hx) & (v > ly) & (v < hy);
+        }
+        x0 = x1, y0 = y1, r0 = r1;
+    }
+    return !(bad[0] | bad[1] | bad[2] | bad[3]);
 }
 
 /* P strictly inside the domain (by more than tol); g: the generator. */
@@ -1148,7 +1161,8 @@ static int inside_domain(const builder *B, const poly *a, const double *g)
 /* The candidate polygon of the fan ring[0..m) (counter-clockwise, closed)
  * into *a, checked; 1 when it is D_{i,j_0} n .. n D_{i,j_{m-1}} (see the
  * comment above), 0 when the clipping must make the cell. */
-static int dual_cell(const builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a)
+static int dual_cell(const builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
+                     octagon *o)
 {
     const double *xy = B->dt->xy;
     const double tol = B->tol;
@@ -1184,8 +1198,15 @@ static int dual_cell(const builder *B, const double *g, const cvt_idx *ring, siz
         if (!(x0 * y1 - y0 * x1 > 0)) return 0;
         turns += y0 < 0 && y1 >= 0;
     }
-    if (turns != 1) return 0;
-    return inside_domain(B, a, g) && inside_all(a, ch, m, tol);
+    if (turns != 1 || !inside_domain(B, a, g)) return 0;
+    double rx[DUAL_MAX], ry[DUAL_MAX];
+    for (size_t e = 0; e < m; e++) {
+        const double *p = xy + 2 * (size_t)ring[e];
+        rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
+    }
+    if (!inside_all(a, ch, rx, ry, m, tol)) return 0;
+    octagon_of(a, o);
+    return 1;
 }
 
 /* The cell of generator i (stamp s: its place in the order cells are made,
@@ -1245,12 +1266,14 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     poly a, b;
     CVT_TRY(halves(c, &a, &b));
     int cut;
-    if (!(closed && dual_cell(B, g, c->fan, m, &a))) CVT_TRY(ring_cut(B, g, m, &a, &b));
+    octagon o;
+    if (!(closed && dual_cell(B, g, c->fan, m, &a, &o))) {
+        CVT_TRY(ring_cut(B, g, m, &a, &b));
+        octagon_of(&a, &o);
+    }
 
     /* the certificate */
-    octagon o;
     double box[4];
-    octagon_of(&a, &o);
     danger_box(&o, 4 * tol, box);
     const grid *gr = &B->gr;
     size_t bx0 = bucket_x(gr, gx + box[0]), bx1 = bucket_x(gr, gx + box[1]);
