@@ -1284,16 +1284,27 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     if (scan > GRID_MAX_SCAN) {
         CVT_TRY(flood(B, i, s, seed, m, &a, &b, &o, box));
     } else {
-        for (size_t y = by0; y <= by1 && a.n; y++) {
+        /* the points in the box first, without branches (about half the
+         * scanned ones are, a coin toss for the predictor), then those
+         * still in the box as it shrinks */
+        cvt_idx cand[GRID_MAX_SCAN];
+        size_t nc = 0;
+        for (size_t y = by0; y <= by1; y++) {
             size_t q1 = gr->start[y * gr->nx + bx1 + 1];
-            for (size_t q = gr->start[y * gr->nx + bx0]; q < q1 && a.n; q++) {
+            for (size_t q = gr->start[y * gr->nx + bx0]; q < q1; q++) {
                 double dx = gr->xy[2 * q] - gx, dy = gr->xy[2 * q + 1] - gy;
-                if (dx < box[0] || dx > box[1] || dy < box[2] || dy > box[3]) continue;
-                cvt_idx j = gr->id[q];
-                if (j == i || in_list(c->fan, m, j)) continue;
-                CVT_TRY(cut_by(B, &a, &b, g, gr->xy + 2 * q, &o, &cut));
-                if (cut) octagon_of(&a, &o), danger_box(&o, 4 * tol, box);
+                cand[nc] = (cvt_idx)q;
+                nc += (dx >= box[0]) & (dx <= box[1]) & (dy >= box[2]) & (dy <= box[3]);
             }
+        }
+        for (size_t e = 0; e < nc && a.n; e++) {
+            size_t q = cand[e];
+            double dx = gr->xy[2 * q] - gx, dy = gr->xy[2 * q + 1] - gy;
+            if (dx < box[0] || dx > box[1] || dy < box[2] || dy > box[3]) continue;
+            cvt_idx j = gr->id[q];
+            if (j == i || in_list(c->fan, m, j)) continue;
+            CVT_TRY(cut_by(B, &a, &b, g, gr->xy + 2 * q, &o, &cut));
+            if (cut) octagon_of(&a, &o), danger_box(&o, 4 * tol, box);
         }
     }
 
@@ -1324,20 +1335,31 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
     CVT_TRY(build_grid(&B, &count));
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, 16 * n + 64));
     /* cells are made in insertion order (neighbours are near in memory)
-     * into vx, vy, with their offsets in start and their sizes in count... */
-    for (size_t i = 0; i < n; i++) count[i] = 0, c->start[i] = 0;
+     * into vx, vy, their sizes in count (in that order) and in start (by
+     * generator)... */
+    for (size_t i = 0; i < n; i++) c->start[i] = 0;
     size_t cur = 0, made = 0;
     for (size_t k = 0; k < n; k++) {
         cvt_idx i = dt->order[k];
+        if (k + 8 < n) {
+            /* the next cells' generators are far apart in memory */
+            cvt_idx f = dt->order[k + 8];
+            __builtin_prefetch(dt->dup_of + f);
+            __builtin_prefetch(dt->xy + 2 * (size_t)f);
+            __builtin_prefetch(dt->vert_tri + f);
+        }
+        count[k] = 0;
         if (dt->dup_of[i] != i) continue;
         size_t c0 = cur;
         CVT_TRY(cell_of(&B, i, (uint32_t)(k + 1), &cur));
-        c->start[i] = (cvt_idx)c0;
-        count[i] = (uint32_t)(cur - c0);
+        c->start[i] = (cvt_idx)(cur - c0);
+        count[k] = (uint32_t)(cur - c0);
         made++;
     }
     /* ...then moved into generator order in the scratch arrays, which
-     * become the output (the two pairs of buffers swap roles) */
+     * become the output (the two pairs of buffers swap roles): offsets by
+     * generator, then the cells read in the order they were made and
+     * written where they belong */
     if (cur + 8 > c->cap_s / 2) {
         size_t c1 = c->cap_s, c2 = c->cap_s;
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->sx, &c1, 2 * (cur + 8), sizeof(double)));
@@ -1346,12 +1368,17 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
     }
     size_t pos = 0;
     for (size_t i = 0; i < n; i++) {
-        size_t src = c->start[i], k = count[i];
-        const double *fx = c->vx + src, *fy = c->vy + src;
-        double *tx = c->sx + pos, *ty = c->sy + pos;
-        for (size_t q = 0; q < k; q++) tx[q] = fx[q], ty[q] = fy[q];
+        size_t k = c->start[i];
         c->start[i] = (cvt_idx)pos;
         pos += k;
+    }
+    for (size_t k = 0, src = 0; k < n; k++) {
+        size_t m = count[k];
+        if (!m) continue;
+        size_t dst = c->start[dt->order[k]];
+        memcpy(c->sx + dst, c->vx + src, m * sizeof(double));
+        memcpy(c->sy + dst, c->vy + src, m * sizeof(double));
+        src += m;
     }
     c->start[n] = (cvt_idx)pos;
     double *tmp = c->vx;
