@@ -24,9 +24,9 @@
  * for every generator j with |x_j - x_i| <= 2R, R the current L-inf reach
  * of the polygon (radius of security: a farther generator cannot take any
  * of it, see ring_cut and cell_of).  The candidates come from the
- * triangulation, which
- * here need only be a valid triangulation of the points, not an L-inf
- * Delaunay one (tests/test_cells_linf.c measures how far it is from that):
+ * triangulation, which here need only be a valid triangulation of the
+ * points, not an L-inf Delaunay one (tests/test_cells_linf.c measures how
+ * far it is from that):
  *   1. the 1-ring of i: almost always the whole answer.  Its polygon is
  *      read off the fan (circumsquare centres joined by the bisector
  *      pieces, see dual_cell) and checked to be the ring's intersection;
@@ -1169,12 +1169,13 @@ static int dual_cell(const builder *B, const double *g, const cvt_idx *ring, siz
     chain ch[DUAL_MAX];
     double cx[DUAL_MAX], cy[DUAL_MAX];
     if (m < 3 || m > DUAL_MAX) return 0;
-    for (size_t e = 0; e < m; e++) make_chain(g, xy + 2 * (size_t)ring[e], g[0], g[1], ch + e);
+    /* the centres first: a tie (a grid's sliding squares) fails here */
     for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1) {
         const double *p = xy + 2 * (size_t)ring[e], *q = xy + 2 * (size_t)ring[f];
         if (!centre3(p[0] - g[0], p[1] - g[1], q[0] - g[0], q[1] - g[1], cx + e, cy + e))
             return 0;
     }
+    for (size_t e = 0; e < m; e++) make_chain(g, xy + 2 * (size_t)ring[e], g[0], g[1], ch + e);
     poly_reset(a);
     for (size_t e = 0, d = m - 1; e < m; d = e++) {
         const chain *h = ch + e;
