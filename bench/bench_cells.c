@@ -14,7 +14,9 @@
  *   - the L-inf triangulation followed by the L-inf cells;
  * as points per second, and the ratios the targets are stated in: L-inf
  * triangulation over L2 triangulation (target <= 1.3), and for each norm the
- * cells over that norm's triangulation (target <= 0.5).
+ * cells over that norm's triangulation (target <= 0.5); then the cells'
+ * own cost in microseconds per cell, which does not move when the
+ * triangulation gets faster.
  * Prints a markdown section.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -130,8 +132,8 @@ int main(void)
            "Targets: L-inf dt / L2 dt <= %.1f, cells / dt <= %.1f in each norm.\n\n",
            RUNS, TARGET_DT_RATIO, TARGET_CELLS_RATIO);
     printf("| points | n | L2 dt | L2 dt+cells | L-inf dt | L-inf dt+cells | L-inf dt / L2 dt "
-           "| L2 cells / dt | L-inf cells / dt |\n");
-    printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+           "| L2 cells / dt | L-inf cells / dt | L2 cells us/cell | L-inf cells us/cell |\n");
+    printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     int missed = 0;
     for (int kind = 0; kind < 2; kind++) {
         for (size_t si = 0; si < n_sizes; si++) {
@@ -143,11 +145,13 @@ int main(void)
             free(xy);
             if (!l2.ok || !li.ok) return 1;
             double rdt = li.dt / l2.dt, r2 = l2.cells / l2.dt, ri = li.cells / li.dt;
-            printf("| %s | %zu | %.2f | %.2f | %.2f | %.2f | %.2f (%s) | %.2f (%s) | %.2f (%s) |\n",
+            printf("| %s | %zu | %.2f | %.2f | %.2f | %.2f | %.2f (%s) | %.2f (%s) | %.2f (%s) "
+                   "| %.2f | %.2f |\n",
                    set_name[kind], n, 1e-6 * (double)n / l2.dt,
                    1e-6 * (double)n / (l2.dt + l2.cells), 1e-6 * (double)n / li.dt,
                    1e-6 * (double)n / (li.dt + li.cells), rdt, verdict(rdt, TARGET_DT_RATIO), r2,
-                   verdict(r2, TARGET_CELLS_RATIO), ri, verdict(ri, TARGET_CELLS_RATIO));
+                   verdict(r2, TARGET_CELLS_RATIO), ri, verdict(ri, TARGET_CELLS_RATIO),
+                   1e6 * l2.cells / (double)n, 1e6 * li.cells / (double)n);
             fflush(stdout);
             missed += rdt > TARGET_DT_RATIO || r2 > TARGET_CELLS_RATIO || ri > TARGET_CELLS_RATIO;
         }
