@@ -1038,15 +1038,12 @@ static inline double chain_u(const chain *ch, double x, double y)
 }
 
 /* 1 when (x, y) lies on the chain, up to the line's tolerance; *u its
- * parameter. */
-static inline int on_chain(const chain *ch, double x, double y, double tol, double *u)
+ * parameter; ub: the parameters of the bends. */
+static inline int on_chain(const chain *ch, const double *ub, double x, double y, double tol,
+                           double *u)
 {
     double uu = chain_u(ch, x, y);
-    int p = 0;
-    if (ch->np == 3) {
-        double u0 = chain_u(ch, ch->bx[0], ch->by[0]), u1 = chain_u(ch, ch->bx[1], ch->by[1]);
-        p = uu < u0 ? 0 : uu > u1 ? 2 : 1;
-    }
+    int p = ch->np == 3 ? (uu < ub[0] ? 0 : uu > ub[1] ? 2 : 1) : 0;
     *u = uu;
     return fabs(ch->nx[p] * x + ch->ny[p] * y - ch->c[p]) <= piece_tol(ch, p, tol);
 }
@@ -1135,18 +1132,12 @@ static int inside_all(const poly *a, const chain *ch, const double *rx, const do
     return !(bad[0] | bad[1] | bad[2] | bad[3]);
 }
 
-/* P strictly inside the domain (by more than tol); g: the generator. */
+/* P strictly inside a convex polygon domain (by more than tol, every edge
+ * counter-clockwise); g: the generator. */
 static int inside_domain(const builder *B, const poly *a, const double *g)
 {
     const cvt_domain *dom = B->dom;
     const double tol = B->tol;
-    if (B->box) {
-        double x0 = dom->xmin - g[0] + tol, x1 = dom->xmax - g[0] - tol;
-        double y0 = dom->ymin - g[1] + tol, y1 = dom->ymax - g[1] - tol;
-        for (size_t q = 0; q < a->n; q++)
-            if (!(a->x[q] > x0 && a->x[q] < x1 && a->y[q] > y0 && a->y[q] < y1)) return 0;
-        return 1;
-    }
     size_t nd = dom->loop_start[1];
     for (size_t k = 0, l = nd - 1; k < nd; l = k++) {
         double ex = dom->x[k] - dom->x[l], ey = dom->y[k] - dom->y[l];
@@ -1175,31 +1166,36 @@ static int dual_cell(const builder *B, const double *g, const cvt_idx *ring, siz
         if (!centre3(p[0] - g[0], p[1] - g[1], q[0] - g[0], q[1] - g[1], cx + e, cy + e))
             return 0;
     }
-    for (size_t e = 0; e < m; e++) make_chain(g, xy + 2 * (size_t)ring[e], g[0], g[1], ch + e);
     poly_reset(a);
     for (size_t e = 0, d = m - 1; e < m; d = e++) {
-        const chain *h = ch + e;
-        double u0, u1;
-        if (!on_chain(h, cx[d], cy[d], tol, &u0) || !on_chain(h, cx[e], cy[e], tol, &u1))
+        chain *h = ch + e;
+        make_chain(g, xy + 2 * (size_t)ring[e], g[0], g[1], h);
+        double ub[2] = {0, 0}, u0, u1;
+        if (h->np == 3) ub[0] = chain_u(h, h->bx[0], h->by[0]), ub[1] = chain_u(h, h->bx[1], h->by[1]);
+        if (!on_chain(h, ub, cx[d], cy[d], tol, &u0) || !on_chain(h, ub, cx[e], cy[e], tol, &u1))
             return 0;
         if (u0 > u1 + tol) return 0;
         emit(a, cx[d], cy[d], tol);
-        for (int k = 0; k + 1 < h->np; k++) {
-            double ub = chain_u(h, h->bx[k], h->by[k]);
-            if (ub > u0 && ub < u1) emit(a, h->bx[k], h->by[k], tol);
-        }
+        for (int k = 0; k + 1 < h->np; k++)
+            if (ub[k] > u0 && ub[k] < u1) emit(a, h->bx[k], h->by[k], tol);
     }
     finish(a, tol);
     size_t n = a->n;
     if (n < 3 || a->overflow) return 0;
-    /* star-shaped: every edge counter-clockwise, one turn */
-    int turns = 0;
-    for (size_t q = 0, r = n - 1; q < n; r = q++) {
-        double x0 = a->x[r], y0 = a->y[r], x1 = a->x[q], y1 = a->y[q];
-        if (!(x0 * y1 - y0 * x1 > 0)) return 0;
-        turns += y0 < 0 && y1 >= 0;
+    /* star-shaped: every edge counter-clockwise, one turn; and (a box
+     * domain) strictly inside the domain */
+    int turns = 0, ok = 1;
+    const cvt_domain *dom = B->dom;
+    double x0 = dom->xmin - g[0] + tol, x1 = dom->xmax - g[0] - tol;
+    double y0 = dom->ymin - g[1] + tol, y1 = dom->ymax - g[1] - tol;
+    double px = a->x[n - 1], py = a->y[n - 1];
+    for (size_t q = 0; q < n; q++) {
+        double x = a->x[q], y = a->y[q];
+        ok &= (px * y - py * x > 0) & (x > x0) & (x < x1) & (y > y0) & (y < y1);
+        turns += (py < 0) & (y >= 0);
+        px = x, py = y;
     }
-    if (turns != 1 || !inside_domain(B, a, g)) return 0;
+    if (!ok || turns != 1 || (!B->box && !inside_domain(B, a, g))) return 0;
     double rx[DUAL_MAX], ry[DUAL_MAX];
     for (size_t e = 0; e < m; e++) {
         const double *p = xy + 2 * (size_t)ring[e];
