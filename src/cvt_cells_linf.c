@@ -904,9 +904,10 @@ static inline cvt_status cut_by(builder *B, poly *a, poly *b, const double *g, c
 
 static inline int in_list(const cvt_idx *l, size_t m, cvt_idx j)
 {
-    for (size_t e = 0; e < m; e++)
-        if (l[e] == j) return 1;
-    return 0;
+    /* no early exit: the ring is short, the exit a misprediction */
+    int f = 0;
+    for (size_t e = 0; e < m; e++) f |= l[e] == j;
+    return f;
 }
 
 /* The certificate by a flood over the triangulation, for cells whose
