@@ -817,6 +817,10 @@ static inline size_t bucket_y(const grid *gr, double y)
     return f <= 0 ? 0 : f >= (double)(gr->ny - 1) ? gr->ny - 1 : (size_t)f;
 }
 
+/* The dual path takes fans of at most DUAL_MAX triangles (see dual_cell);
+ * its polygon has at most 3 vertices a ring vertex. */
+enum { DUAL_MAX = 24, EB_MAX = 3 * DUAL_MAX + 4 };
+
 /* Per-build state of the cell construction. */
 typedef struct builder {
     const cvt_dt *dt;
@@ -827,6 +831,10 @@ typedef struct builder {
     uint32_t *vmark; /* n_points + 1: the cell that last met the vertex */
     uint32_t *tmark; /* n_tri: the cell whose flood last queued the triangle */
     int box;         /* the domain is its bounding box */
+    /* the dual path's edge boxes of the current cell (neb = 0: none; see
+     * inside_all), padded to a multiple of 4 with empty boxes */
+    size_t neb;
+    double ebx0[EB_MAX], ebx1[EB_MAX], eby0[EB_MAX], eby1[EB_MAX];
 } builder;
 
 /* Grid bucket counts above this send the certificate to the flood. */
@@ -887,6 +895,21 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     return CVT_OK;
 }
 
+/* 0 when (x, y) (relative to the generator) lies outside every edge box
+ * of the dual polygon grown by 4 tol: then it is farther than the
+ * generator from every point of the polygon (inside_all says why), and it
+ * takes nothing from it, nor from the smaller polygons cuts make of it. */
+static inline int near_edges(const builder *B, double x, double y)
+{
+    const double t4 = 4 * B->tol;
+    v4l in = {0, 0, 0, 0};
+    for (size_t q = 0; q < B->neb; q += 4) {
+        in |= (load4(B->ebx0 + q) - t4 <= x) & (load4(B->ebx1 + q) + t4 >= x) &
+              (load4(B->eby0 + q) - t4 <= y) & (load4(B->eby1 + q) + t4 >= y);
+    }
+    return (in[0] | in[1] | in[2] | in[3]) != 0;
+}
+
 /* Cuts *a by D_ij, j = the generator at xj, unless the octagon (of *a, or
  * of a polygon holding it) shows that j takes nothing.  *cut says if the
  * polygon may have changed. */
@@ -894,8 +917,9 @@ static inline cvt_status cut_by(builder *B, poly *a, poly *b, const double *g, c
                                 const octagon *o, int *cut)
 {
     chain ch;
-    make_chain(g, xj, g[0], g[1], &ch);
     *cut = 0;
+    if (o && B->neb && !near_edges(B, xj[0] - g[0], xj[1] - g[1])) return CVT_OK;
+    make_chain(g, xj, g[0], g[1], &ch);
     if (o && octagon_inside(o, &ch, B->tol)) return CVT_OK;
     CVT_TRY(room_for_cut(B->c, a, b));
     *cut = clip_dominance(a, b, &ch, B->tol, o == NULL);
@@ -1028,7 +1052,6 @@ static cvt_status ring_cut(builder *B, const double *g, size_t m, poly *a, poly 
  * the certificate, which runs on P as on a clipped polygon).  Open fans,
  * ties that leave a square sliding or no square at all, and anything else
  * unusual go to the clipping. */
-enum { DUAL_MAX = 24 };
 
 /* Counter-clockwise parameter along a chain: the middle piece's heading
  * (-ny, nx), which every piece advances along. */
@@ -1096,8 +1119,8 @@ static int centre3(double px, double py, double qx, double qy, double *cx, doubl
  * convex square): the squares of the edge lie in the convex hull of the
  * two end squares, and x_j outside their bounding box (up to 4 tol) is
  * enough.  rx, ry: the ring, relative to x_i. */
-static int inside_all(const poly *a, const chain *ch, const double *rx, const double *ry,
-                      size_t m, double tol)
+static int inside_all(builder *B, const poly *a, const chain *ch, const double *rx,
+                      const double *ry, size_t m, double tol)
 {
     size_t n = a->n;
     const double *X = a->x, *Y = a->y;
@@ -1113,24 +1136,37 @@ static int inside_all(const poly *a, const chain *ch, const double *rx, const do
         for (size_t q = 0; q < n; q++)
             if (nx * X[q] + ny * Y[q] - c > tl) return 0;
     }
-    if (k == 0) return 1;
+    /* the edge boxes, kept for the certificate (near_edges) */
+    double x0 = X[n - 1], y0 = Y[n - 1], r0 = linf(x0, y0);
+    for (size_t q = 0; q < n; q++) {
+        double x1 = X[q], y1 = Y[q], r1 = linf(x1, y1);
+        B->ebx0[q] = x0 - r0 < x1 - r1 ? x0 - r0 : x1 - r1;
+        B->ebx1[q] = x0 + r0 > x1 + r1 ? x0 + r0 : x1 + r1;
+        B->eby0[q] = y0 - r0 < y1 - r1 ? y0 - r0 : y1 - r1;
+        B->eby1[q] = y0 + r0 > y1 + r1 ? y0 + r0 : y1 + r1;
+        x0 = x1, y0 = y1, r0 = r1;
+    }
+    size_t nb = n;
+    for (; nb % 4; nb++) B->ebx0[nb] = B->eby0[nb] = INFINITY, B->ebx1[nb] = B->eby1[nb] = -INFINITY;
+    if (k == 0) {
+        B->neb = nb;
+        return 1;
+    }
     /* four ring vertices at a time; the padding lies outside every box */
     for (; k % 4; k++) jx[k] = INFINITY, jy[k] = INFINITY;
     v4l bad = {0, 0, 0, 0};
     const double t4 = 4 * tol;
-    double x0 = X[n - 1], y0 = Y[n - 1], r0 = linf(x0, y0);
     for (size_t q = 0; q < n; q++) {
-        double x1 = X[q], y1 = Y[q], r1 = linf(x1, y1);
-        double lx = x0 - r0 < x1 - r1 ? x0 - r0 : x1 - r1, hx = x0 + r0 > x1 + r1 ? x0 + r0 : x1 + r1;
-        double ly = y0 - r0 < y1 - r1 ? y0 - r0 : y1 - r1, hy = y0 + r0 > y1 + r1 ? y0 + r0 : y1 + r1;
-        lx += t4, hx -= t4, ly += t4, hy -= t4;
+        double lx = B->ebx0[q] + t4, hx = B->ebx1[q] - t4;
+        double ly = B->eby0[q] + t4, hy = B->eby1[q] - t4;
         for (size_t e = 0; e < k; e += 4) {
             v4d u = load4(jx + e), v = load4(jy + e);
             bad |= (u > lx) & (u < hx) & (v > ly) & (v < hy);
         }
-        x0 = x1, y0 = y1, r0 = r1;
     }
-    return !(bad[0] | bad[1] | bad[2] | bad[3]);
+    if (bad[0] | bad[1] | bad[2] | bad[3]) return 0;
+    B->neb = nb;
+    return 1;
 }
 
 /* P strictly inside a convex polygon domain (by more than tol, every edge
@@ -1153,7 +1189,7 @@ static int inside_domain(const builder *B, const poly *a, const double *g)
 /* The candidate polygon of the fan ring[0..m) (counter-clockwise, closed)
  * into *a, checked; 1 when it is D_{i,j_0} n .. n D_{i,j_{m-1}} (see the
  * comment above), 0 when the clipping must make the cell. */
-static int dual_cell(const builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
+static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
                      octagon *o)
 {
     const double *xy = B->dt->xy;
@@ -1202,7 +1238,7 @@ static int dual_cell(const builder *B, const double *g, const cvt_idx *ring, siz
         const double *p = xy + 2 * (size_t)ring[e];
         rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
     }
-    if (!inside_all(a, ch, rx, ry, m, tol)) return 0;
+    if (!inside_all(B, a, ch, rx, ry, m, tol)) return 0;
     octagon_of(a, o);
     return 1;
 }
@@ -1215,8 +1251,8 @@ static int dual_cell(const builder *B, const double *g, const cvt_idx *ring, siz
  *    polygon is the domain cut by D_ij for every j of the ring.
  * 2. The certificate: every generator that can take a part of the polygon
  *    lies in its danger box (danger_box, inside the square of radius 2R);
- *    those the grid holds there, outside the 1-ring, are tested (octagon
- *    first) and cut by.  Where the grid is too coarse for the local
+ *    those the grid holds there, outside the 1-ring, are tested (the dual
+ *    polygon's edge boxes, near_edges, then the octagon) and cut by.  Where the grid is too coarse for the local
  *    density the flood over the triangulation does the same.
  *
  * Why the flood finds every vertex in the box Q: Q meets the convex hull
@@ -1265,6 +1301,7 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     CVT_TRY(halves(c, &a, &b));
     int cut;
     octagon o;
+    B->neb = 0;
     if (!(closed && dual_cell(B, g, c->fan, m, &a, &o))) {
         CVT_TRY(ring_cut(B, g, m, &a, &b));
         octagon_of(&a, &o);
