@@ -70,24 +70,6 @@ typedef struct chain {
 
 static inline int sgn_diff(double a, double b) { return (a > b) - (a < b); }
 
-/* sign(|bx - ax| - |by - ay|), exact; rounded differences that differ
- * already order the exact ones (rounding is monotone) */
-static inline int cmp_abs_delta(const double *a, const double *b)
-{
-    int sx = sgn_diff(b[0], a[0]), sy = sgn_diff(b[1], a[1]);
-    double p = sx >= 0 ? b[0] : a[0], q = sx >= 0 ? a[0] : b[0];
-    double r = sy >= 0 ? b[1] : a[1], s = sy >= 0 ? a[1] : b[1];
-    double u = p - q, v = r - s;
-    if (u != v) return u > v ? 1 : -1;
-    return cvt_cmp_diff(p, q, r, s);
-}
-
-static inline void set_piece(chain *ch, int p, double nx, double ny, double px, double py)
-{
-    ch->nx[p] = nx, ch->ny[p] = ny, ch->c[p] = nx * px + ny * py;
-    ch->sc[p] = nx != 0 && ny != 0 ? SQRT2 : 1.0;
-}
-
 /* The bisector of a and b, owned by a, in coordinates relative to (ox, oy).
  * With (ox, oy) = (0, 0) the bends are the same bits for (a, b) and (b, a). */
 static void make_chain(const double *a, const double *b, double ox, double oy, chain *ch)
@@ -95,38 +77,44 @@ static void make_chain(const double *a, const double *b, double ox, double oy, c
     double ax = a[0] - ox, ay = a[1] - oy, bx = b[0] - ox, by = b[1] - oy;
     double mx = 0.5 * ax + 0.5 * bx, my = 0.5 * ay + 0.5 * by;
     int sx = sgn_diff(b[0], a[0]), sy = sgn_diff(b[1], a[1]);
-    int w = (sx == 0 || sy == 0) ? 0 : cmp_abs_delta(a, b);
+    double fx = sx, fy = sy;
+    int w = 0;
+    if (sx != 0 && sy != 0) {
+        /* sign(|bx - ax| - |by - ay|), exact: rounded differences that
+         * differ already order the exact ones (rounding is monotone) */
+        double u = sx > 0 ? b[0] - a[0] : a[0] - b[0], v = sy > 0 ? b[1] - a[1] : a[1] - b[1];
+        w = u != v ? (u > v ? 1 : -1)
+                   : cvt_cmp_diff(sx > 0 ? b[0] : a[0], sx > 0 ? a[0] : b[0], sy > 0 ? b[1] : a[1],
+                                  sy > 0 ? a[1] : b[1]);
+    }
     if (w == 0) {
         /* aligned (the L2 line) or diagonal: one line, normal towards b */
         ch->np = 1;
-        set_piece(ch, 0, sx, sy, mx, my);
+        ch->nx[0] = fx, ch->ny[0] = fy, ch->c[0] = fx * mx + fy * my;
+        ch->sc[0] = sx != 0 && sy != 0 ? SQRT2 : 1.0;
         return;
     }
     double dx = fabs(bx - ax), dy = fabs(by - ay);
     ch->np = 3;
-    double lx, ly, hx, hy; /* the two ends of the middle piece */
-    int mid_first_lo;      /* counter-clockwise order starts at the lo end */
+    /* the middle piece and its two ends, counter-clockwise order first;
+     * bend 0 is reflex iff the chain turns right there (heading (-ny, nx)) */
     if (w > 0) {
         double s = 0.5 * (dx - dy);
-        lx = hx = mx, ly = my - s, hy = my + s;
-        mid_first_lo = sx > 0;
-        set_piece(ch, 1, sx, 0, mx, my);
+        ch->nx[1] = fx, ch->ny[1] = 0, ch->c[1] = fx * mx + 0.0 * my;
+        ch->bx[0] = ch->bx[1] = mx;
+        ch->by[0] = sx > 0 ? my - s : my + s, ch->by[1] = sx > 0 ? my + s : my - s;
+        ch->reflex = sx * sy > 0 ? 0 : 1;
     } else {
         double s = 0.5 * (dy - dx);
-        ly = hy = my, lx = mx - s, hx = mx + s;
-        mid_first_lo = sy < 0;
-        set_piece(ch, 1, 0, sy, mx, my);
+        ch->nx[1] = 0, ch->ny[1] = fy, ch->c[1] = 0.0 * mx + fy * my;
+        ch->by[0] = ch->by[1] = my;
+        ch->bx[0] = sy < 0 ? mx - s : mx + s, ch->bx[1] = sy < 0 ? mx + s : mx - s;
+        ch->reflex = sx * sy < 0 ? 0 : 1;
     }
-    if (mid_first_lo) {
-        ch->bx[0] = lx, ch->by[0] = ly, ch->bx[1] = hx, ch->by[1] = hy;
-    } else {
-        ch->bx[0] = hx, ch->by[0] = hy, ch->bx[1] = lx, ch->by[1] = ly;
-    }
-    set_piece(ch, 0, sx, sy, ch->bx[0], ch->by[0]);
-    set_piece(ch, 2, sx, sy, ch->bx[1], ch->by[1]);
-    /* heading of piece p is (-ny, nx); bend 0 is reflex iff it turns right */
-    double h0x = -ch->ny[0], h0y = ch->nx[0], h1x = -ch->ny[1], h1y = ch->nx[1];
-    ch->reflex = h0x * h1y - h0y * h1x < 0 ? 0 : 1;
+    ch->nx[0] = ch->nx[2] = fx, ch->ny[0] = ch->ny[2] = fy;
+    ch->c[0] = fx * ch->bx[0] + fy * ch->by[0];
+    ch->c[2] = fx * ch->bx[1] + fy * ch->by[1];
+    ch->sc[0] = ch->sc[2] = SQRT2, ch->sc[1] = 1.0;
 }
 
 /* Tolerance of a piece's line: tol times |n|. */
