@@ -1071,28 +1071,33 @@ static int centre3(double px, double py, double qx, double qy, double *cx, doubl
     x0 = x0 < 0 ? x0 : 0, x1 = x1 > 0 ? x1 : 0;
     y0 = y0 < 0 ? y0 : 0, y1 = y1 > 0 ? y1 : 0;
     double w = x1 - x0, h = y1 - y0;
-    /* in the wide direction, the one point strictly between the extremes */
-    double ma, mb;
-    if (w >= h) {
-        if (px > x0 && px < x1) ma = px, mb = py;
-        else if (qx > x0 && qx < x1) ma = qx, mb = qy;
-        else if (x0 < 0 && x1 > 0) ma = 0, mb = 0;
-        else return w == h && w > 0 ? (*cx = 0.5 * x0 + 0.5 * x1, *cy = 0.5 * y0 + 0.5 * y1, 1) : 0;
-        (void)ma;
+    if (w == h && w > 0) {
+        /* the box itself (any middle point is on its boundary, or there
+         * is no circumsquare, which on_chain then finds) */
+        *cx = 0.5 * x0 + 0.5 * x1, *cy = 0.5 * y0 + 0.5 * y1;
+        return 1;
+    }
+    /* in the wide direction the one point strictly between the extremes
+     * (the origin being the third); its other coordinate, on a side */
+    double m;
+    if (w > h) {
+        if (px > x0 && px < x1) m = py;
+        else if (qx > x0 && qx < x1) m = qy;
+        else if (x0 < 0 && x1 > 0) m = 0;
+        else return 0;
         *cx = 0.5 * x0 + 0.5 * x1;
-        if (mb == y1) *cy = y1 - 0.5 * w;
-        else if (mb == y0) *cy = y0 + 0.5 * w;
+        if (m == y1) *cy = y1 - 0.5 * w;
+        else if (m == y0) *cy = y0 + 0.5 * w;
         else return 0;
         return 1;
     }
-    if (py > y0 && py < y1) ma = px, mb = py;
-    else if (qy > y0 && qy < y1) ma = qx, mb = qy;
-    else if (y0 < 0 && y1 > 0) ma = 0, mb = 0;
+    if (py > y0 && py < y1) m = px;
+    else if (qy > y0 && qy < y1) m = qx;
+    else if (y0 < 0 && y1 > 0) m = 0;
     else return 0;
-    (void)mb;
     *cy = 0.5 * y0 + 0.5 * y1;
-    if (ma == x1) *cx = x1 - 0.5 * h;
-    else if (ma == x0) *cx = x0 + 0.5 * h;
+    if (m == x1) *cx = x1 - 0.5 * h;
+    else if (m == x0) *cx = x0 + 0.5 * h;
     else return 0;
     return 1;
 }
