@@ -884,9 +884,10 @@ static cvt_status build_grid(builder *B, uint32_t **count)
 }
 
 /* 0 when (x, y) (relative to the generator) lies outside every edge box
- * of the dual polygon grown by 4 tol: then it is farther than the
- * generator from every point of the polygon (inside_all says why), and it
- * takes nothing from it, nor from the smaller polygons cuts make of it. */
+ * of the dual polygon grown by 4 tol: then it is strictly farther than the
+ * generator from every point of the polygon's boundary (inside_all says
+ * why), so it takes nothing from the polygon (star-shaped), whatever the
+ * tie rule, nor from the smaller polygons cuts make of it. */
 static inline int near_edges(const builder *B, double x, double y)
 {
     const double t4 = 4 * B->tol;
@@ -1030,8 +1031,9 @@ static cvt_status ring_cut(builder *B, const double *g, size_t m, poly *a, poly 
  *     edge of P lies on the bisector of i and a ring vertex;
  *   - every edge turns counter-clockwise about the origin and P winds once
  *     around it: P is star-shaped about the origin;
- *   - P lies in every D_{i,j_e} (no vertex outside; no edge that can cut
- *     past a reflex bend, as in the clipping) and inside the domain.
+ *   - P lies in every D_{i,j_e} (inside_all: no ring vertex in the squares
+ *     the points of an edge are the centres of, or the tie rule's
+ *     half-plane) and strictly inside the domain.
  * Then P is in the intersection, and nothing of the intersection is
  * outside P: a ray from the origin leaves P across the chain of some j_e,
  * and beyond that point it is outside D_{i,j_e} (D is star-shaped about the
@@ -1107,11 +1109,12 @@ static int centre3(double px, double py, double qx, double qy, double *cx, doubl
  * the others D_{i,j} = { y : |y| <= |y - x_j| } (no ties: the equidistant
  * set is the chain), so an edge y0 y1 of P is inside when x_j is strictly
  * inside none of the squares S(y) = { z : |z - y| < |y| } of its points.
- * The edge lies on one piece of a chain, along which |y| is affine, so
- * S(y0 + t (y1 - y0)) = (1 - t) S(y0) + t S(y1) (Minkowski sums of one
- * convex square): the squares of the edge lie in the convex hull of the
- * two end squares, and x_j outside their bounding box (up to 4 tol) is
- * enough.  rx, ry: the ring, relative to x_i. */
+ * |y| is convex along the edge (a norm), so S(y0 + t (y1 - y0)) lies in
+ * (1 - t) S(y0) + t S(y1) (Minkowski sums of one convex square): the
+ * squares of the edge lie in the convex hull of the two end squares, and
+ * x_j outside their bounding box (up to 4 tol) is enough.  The boxes are
+ * kept in B for the certificate (near_edges).  rx, ry: the ring, relative
+ * to x_i. */
 static int inside_all(builder *B, const poly *a, const chain *ch, const double *rx,
                       const double *ry, size_t m, double tol)
 {
