@@ -1378,6 +1378,13 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
             __builtin_prefetch(dt->dup_of + f);
             __builtin_prefetch(dt->xy + 2 * (size_t)f);
             __builtin_prefetch(dt->vert_tri + f);
+            /* and the first triangle of a nearer one's fan (none for a
+             * duplicate) */
+            cvt_idx t = dt->vert_tri[dt->order[k + 4]];
+            if (t != CVT_NONE) {
+                __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
+                __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
+            }
         }
         count[k] = 0;
         if (dt->dup_of[i] != i) continue;
