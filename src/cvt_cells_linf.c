@@ -23,10 +23,15 @@
  * Construction.  Cell i is the domain polygon, relative to x_i, cut by D_ij
  * for every generator j with |x_j - x_i| <= 2R, R the current L-inf reach
  * of the polygon (radius of security: a farther generator cannot take any
- * of it, see cell_of).  The candidates come from the triangulation, which
- * here need only be a valid triangulation of the points, not an L-inf
- * Delaunay one (tests/test_cells_linf.c measures how far it is from that):
- *   1. the 1-ring of i, nearest first: almost always the whole answer;
+ * of it, see ring_cut and cell_of).  The candidates come from the
+ * triangulation, which here need only be a valid triangulation of the
+ * points, not an L-inf Delaunay one (tests/test_cells_linf.c measures how
+ * far it is from that):
+ *   1. the 1-ring of i: almost always the whole answer.  Its polygon is
+ *      read off the fan (circumsquare centres joined by the bisector
+ *      pieces, see dual_cell) and checked to be the ring's intersection;
+ *      a fan that fails (not L-inf Delaunay there, ties, the domain's
+ *      boundary) is clipped instead, nearest neighbour first;
  *   2. the certificate: a flood over triangles from i's fan that crosses
  *      every triangle whose bounding box meets the square |y - x_i| <= 2R.
  *      Each vertex it meets within 2R cuts the cell too.  The flood reaches
@@ -65,24 +70,6 @@ typedef struct chain {
 
 static inline int sgn_diff(double a, double b) { return (a > b) - (a < b); }
 
-/* sign(|bx - ax| - |by - ay|), exact; rounded differences that differ
- * already order the exact ones (rounding is monotone) */
-static inline int cmp_abs_delta(const double *a, const double *b)
-{
-    int sx = sgn_diff(b[0], a[0]), sy = sgn_diff(b[1], a[1]);
-    double p = sx >= 0 ? b[0] : a[0], q = sx >= 0 ? a[0] : b[0];
-    double r = sy >= 0 ? b[1] : a[1], s = sy >= 0 ? a[1] : b[1];
-    double u = p - q, v = r - s;
-    if (u != v) return u > v ? 1 : -1;
-    return cvt_cmp_diff(p, q, r, s);
-}
-
-static inline void set_piece(chain *ch, int p, double nx, double ny, double px, double py)
-{
-    ch->nx[p] = nx, ch->ny[p] = ny, ch->c[p] = nx * px + ny * py;
-    ch->sc[p] = nx != 0 && ny != 0 ? SQRT2 : 1.0;
-}
-
 /* The bisector of a and b, owned by a, in coordinates relative to (ox, oy).
  * With (ox, oy) = (0, 0) the bends are the same bits for (a, b) and (b, a). */
 static void make_chain(const double *a, const double *b, double ox, double oy, chain *ch)
@@ -90,38 +77,44 @@ static void make_chain(const double *a, const double *b, double ox, double oy, c
     double ax = a[0] - ox, ay = a[1] - oy, bx = b[0] - ox, by = b[1] - oy;
     double mx = 0.5 * ax + 0.5 * bx, my = 0.5 * ay + 0.5 * by;
     int sx = sgn_diff(b[0], a[0]), sy = sgn_diff(b[1], a[1]);
-    int w = (sx == 0 || sy == 0) ? 0 : cmp_abs_delta(a, b);
+    double fx = sx, fy = sy;
+    int w = 0;
+    if (sx != 0 && sy != 0) {
+        /* sign(|bx - ax| - |by - ay|), exact: rounded differences that
+         * differ already order the exact ones (rounding is monotone) */
+        double u = sx > 0 ? b[0] - a[0] : a[0] - b[0], v = sy > 0 ? b[1] - a[1] : a[1] - b[1];
+        w = u != v ? (u > v ? 1 : -1)
+                   : cvt_cmp_diff(sx > 0 ? b[0] : a[0], sx > 0 ? a[0] : b[0], sy > 0 ? b[1] : a[1],
+                                  sy > 0 ? a[1] : b[1]);
+    }
     if (w == 0) {
         /* aligned (the L2 line) or diagonal: one line, normal towards b */
         ch->np = 1;
-        set_piece(ch, 0, sx, sy, mx, my);
+        ch->nx[0] = fx, ch->ny[0] = fy, ch->c[0] = fx * mx + fy * my;
+        ch->sc[0] = sx != 0 && sy != 0 ? SQRT2 : 1.0;
         return;
     }
     double dx = fabs(bx - ax), dy = fabs(by - ay);
     ch->np = 3;
-    double lx, ly, hx, hy; /* the two ends of the middle piece */
-    int mid_first_lo;      /* counter-clockwise order starts at the lo end */
+    /* the middle piece and its two ends, counter-clockwise order first;
+     * bend 0 is reflex iff the chain turns right there (heading (-ny, nx)) */
     if (w > 0) {
         double s = 0.5 * (dx - dy);
-        lx = hx = mx, ly = my - s, hy = my + s;
-        mid_first_lo = sx > 0;
-        set_piece(ch, 1, sx, 0, mx, my);
+        ch->nx[1] = fx, ch->ny[1] = 0, ch->c[1] = fx * mx + 0.0 * my;
+        ch->bx[0] = ch->bx[1] = mx;
+        ch->by[0] = sx > 0 ? my - s : my + s, ch->by[1] = sx > 0 ? my + s : my - s;
+        ch->reflex = sx * sy > 0 ? 0 : 1;
     } else {
         double s = 0.5 * (dy - dx);
-        ly = hy = my, lx = mx - s, hx = mx + s;
-        mid_first_lo = sy < 0;
-        set_piece(ch, 1, 0, sy, mx, my);
+        ch->nx[1] = 0, ch->ny[1] = fy, ch->c[1] = 0.0 * mx + fy * my;
+        ch->by[0] = ch->by[1] = my;
+        ch->bx[0] = sy < 0 ? mx - s : mx + s, ch->bx[1] = sy < 0 ? mx + s : mx - s;
+        ch->reflex = sx * sy < 0 ? 0 : 1;
     }
-    if (mid_first_lo) {
-        ch->bx[0] = lx, ch->by[0] = ly, ch->bx[1] = hx, ch->by[1] = hy;
-    } else {
-        ch->bx[0] = hx, ch->by[0] = hy, ch->bx[1] = lx, ch->by[1] = ly;
-    }
-    set_piece(ch, 0, sx, sy, ch->bx[0], ch->by[0]);
-    set_piece(ch, 2, sx, sy, ch->bx[1], ch->by[1]);
-    /* heading of piece p is (-ny, nx); bend 0 is reflex iff it turns right */
-    double h0x = -ch->ny[0], h0y = ch->nx[0], h1x = -ch->ny[1], h1y = ch->nx[1];
-    ch->reflex = h0x * h1y - h0y * h1x < 0 ? 0 : 1;
+    ch->nx[0] = ch->nx[2] = fx, ch->ny[0] = ch->ny[2] = fy;
+    ch->c[0] = fx * ch->bx[0] + fy * ch->by[0];
+    ch->c[2] = fx * ch->bx[1] + fy * ch->by[1];
+    ch->sc[0] = ch->sc[2] = SQRT2, ch->sc[1] = 1.0;
 }
 
 /* Tolerance of a piece's line: tol times |n|. */
@@ -134,6 +127,8 @@ static inline double piece_tol(const chain *ch, int p, double tol)
  * (room_for_cut), so overflow is a bug, reported by the cell's assertion. */
 typedef struct poly {
     double *x, *y;
+    unsigned char *mk; /* cap + 4 bytes: the vertices' classes in a clip
+                        * (scratch, shared by the two buffers) */
     size_t n, cap;
     int overflow;
 } poly;
@@ -166,6 +161,29 @@ static inline void emit_next(poly *o, double x, double y)
         return;
     }
     o->x[n] = x, o->y[n] = y, o->n = n + 1;
+}
+
+/* Appends in's vertices X, Y [i, j), each following the one before it in
+ * a finished polygon: once one is kept (or *plain says the last vertex kept
+ * is the one before i), the rest need no merge test and go in as a block.
+ * *plain ends set when the last one went in. */
+static inline void emit_run(poly *o, const double *X, const double *Y, size_t i, size_t j,
+                            int *plain, double tol)
+{
+    for (; i < j && !*plain; i++) {
+        size_t m0 = o->n;
+        emit(o, X[i], Y[i], tol);
+        *plain = o->n > m0;
+    }
+    if (i == j) return;
+    size_t k = j - i;
+    if (o->n + k > o->cap) {
+        o->overflow = 1;
+        return;
+    }
+    memcpy(o->x + o->n, X + i, k * sizeof *X);
+    memcpy(o->y + o->n, Y + i, k * sizeof *Y);
+    o->n += k;
 }
 
 /* Merges the last vertices with the first; fewer than 3 left means empty. */
@@ -345,14 +363,20 @@ typedef struct octagon {
 
 static void octagon_of(const poly *p, octagon *o)
 {
-    double m[8] = {-INFINITY, -INFINITY, -INFINITY, -INFINITY,
-                   -INFINITY, -INFINITY, -INFINITY, -INFINITY};
+    /* four ranges, x, y, x + y and x - y; the other four sides are their
+     * negated minima (negation is exact) */
+    double xl = INFINITY, xh = -INFINITY, yl = INFINITY, yh = -INFINITY;
+    double ul = INFINITY, uh = -INFINITY, vl = INFINITY, vh = -INFINITY;
+    const double *X = p->x, *Y = p->y;
     for (size_t q = 0; q < p->n; q++) {
-        double x = p->x[q], y = p->y[q];
-        double v[8] = {x, -x, y, -y, x + y, x - y, y - x, -x - y};
-        for (int k = 0; k < 8; k++) m[k] = v[k] > m[k] ? v[k] : m[k];
+        double x = X[q], y = Y[q], u = x + y, v = x - y;
+        xl = x < xl ? x : xl, xh = x > xh ? x : xh;
+        yl = y < yl ? y : yl, yh = y > yh ? y : yh;
+        ul = u < ul ? u : ul, uh = u > uh ? u : uh;
+        vl = v < vl ? v : vl, vh = v > vh ? v : vh;
     }
-    memcpy(o->s, m, sizeof m);
+    o->s[0] = xh, o->s[1] = -xl, o->s[2] = yh, o->s[3] = -yl;
+    o->s[4] = uh, o->s[5] = vh, o->s[6] = -vl, o->s[7] = -ul;
 }
 
 /* The octagon's support in the direction of a piece's normal. */
@@ -385,12 +409,14 @@ static int octagon_inside(const octagon *o, const chain *ch, double tol)
 static void danger_box(const octagon *o, double margin, double box[4])
 {
     const double *s = o->s;
-#define MAX4(a, b, c, d) fmax(fmax(a, b), fmax(c, d))
+#define MAX2(a, b) ((a) > (b) ? (a) : (b))
+#define MAX4(a, b, c, d) MAX2(MAX2(a, b), MAX2(c, d))
     box[0] = -MAX4(2 * s[1], s[6], s[7], 0.0) - margin;
     box[1] = MAX4(2 * s[0], s[4], s[5], 0.0) + margin;
     box[2] = -MAX4(2 * s[3], s[5], s[7], 0.0) - margin;
     box[3] = MAX4(2 * s[2], s[4], s[6], 0.0) + margin;
 #undef MAX4
+#undef MAX2
 }
 
 static inline void swap_poly(poly *a, poly *b)
@@ -416,51 +442,172 @@ typedef struct span {
     int plo, phi;
 } span;
 
+/* The three lines of a three-piece chain as clip_chain reads them: h the
+ * plain half-plane, p and q the pieces at the reflex bend (apex), each with
+ * its tolerance.  A vertex's class: bit 1 beyond h, 2 beyond p, 4 beyond q
+ * (past the tolerance, which is where its snapped value is positive). */
+typedef struct lines {
+    double hx, hy, hc, th, px, py, pc, tp, qx, qy, qc, tq, apx, apy;
+    int h, p, q;
+} lines;
+
+static inline void lines_of(const chain *ch, double tol, lines *L)
+{
+    int r = ch->reflex;
+    L->h = r == 0 ? 2 : 0, L->p = r, L->q = r + 1;
+    L->hx = ch->nx[L->h], L->hy = ch->ny[L->h], L->hc = ch->c[L->h], L->th = piece_tol(ch, L->h, tol);
+    L->px = ch->nx[L->p], L->py = ch->ny[L->p], L->pc = ch->c[L->p], L->tp = piece_tol(ch, L->p, tol);
+    L->qx = ch->nx[L->q], L->qy = ch->ny[L->q], L->qc = ch->c[L->q], L->tq = piece_tol(ch, L->q, tol);
+    L->apx = ch->bx[r], L->apy = ch->by[r];
+}
+
+/* The classes of a vertex outside D (beyond h, or beyond both p and q)
+ * as a bit set over the 8 classes; the same set tells whether an
+ * edge whose ends have classes ma, mb may leave D (ma | mb in it: an end
+ * beyond h, or the edge getting beyond both wedge lines).  Every other
+ * edge is copied as it is (its first vertex). */
+#define OUTSIDE_SET 0xEAu
+static inline unsigned outside_bits(unsigned m) { return (OUTSIDE_SET >> m) & 1; }
+static inline unsigned edge_may_cut(unsigned ma, unsigned mb) { return outside_bits(ma | mb); }
+
+/* The classes of the n vertices of in, into in->mk[0..n), four vertices
+ * at a time in GCC's generic vectors (lowered to whatever the target has;
+ * each lane is the scalar IEEE expression, so the classes do not depend on
+ * it).  The last block reads up to 3 slots past n: room_for_cut keeps the
+ * buffers far larger, and those lanes' bytes are never read. */
+typedef double v4d __attribute__((vector_size(32)));
+typedef long long v4l __attribute__((vector_size(32)));
+
+static inline v4d load4(const double *p)
+{
+    v4d v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static void classify_chain(const poly *in, const lines *L)
+{
+    const double hx = L->hx, hy = L->hy, hc = L->hc, th = L->th;
+    const double px = L->px, py = L->py, pc = L->pc, tp = L->tp;
+    const double qx = L->qx, qy = L->qy, qc = L->qc, tq = L->tq;
+    const double *X = in->x, *Y = in->y;
+    unsigned char *mk = in->mk;
+    for (size_t i = 0; i < in->n; i += 4) {
+        v4d x = load4(X + i), y = load4(Y + i);
+        v4l m = ((hx * x + hy * y - hc > th) & 1) | ((px * x + py * y - pc > tp) & 2) |
+                ((qx * x + qy * y - qc > tq) & 4);
+        for (int k = 0; k < 4; k++) mk[i + k] = (unsigned char)m[k];
+    }
+}
+
+/* What the classes of a polygon's vertices show. */
+enum { SEEN_BEYOND = 1, SEEN_WEDGE = 2, SEEN_EDGE = 4 };
+
+/* The SEEN_ flags of the classified polygon in. */
+static unsigned scan_classes(const poly *in)
+{
+    size_t n = in->n;
+    const unsigned char *mk = in->mk;
+    unsigned f = 0, mp = n ? mk[n - 1] : 0;
+    for (size_t i = 0; i < n; i++) {
+        unsigned m = mk[i];
+        f |= (m & 1) | ((unsigned)((m & 6) == 6) << 1) | edge_may_cut(mp, m) << 2;
+        mp = m;
+    }
+    return f;
+}
+
+/* The first vertex in D of the classified polygon in (n when none is). */
+static inline size_t first_inside(const poly *in)
+{
+    size_t i = 0;
+    while (i < in->n && outside_bits(in->mk[i])) i++;
+    return i;
+}
+
 /* in cut by D = H_h n (H_p u H_q) (a three-piece chain, see the opening
- * comment) in one pass, into out; returns 0 when no vertex lies in D (the
- * caller then takes the two-step path).  The boundary of D is the chain,
- * its pieces in counter-clockwise order about the origin, and in (star-
- * shaped about the origin, counter-clockwise) leaves and re-enters D in
- * that angular order, so between leaving across piece i and re-entering
- * across piece j it follows the chain through bends i..j-1.  Each vertex is
- * classified once per line (snapped values) and every edge reads those;
- * the outside part of an edge is the union of where it is beyond h and
- * where it is in the wedge beyond p and q, with the same tie rules and the
- * same guard for an edge cutting past the reflex bend as clip_wedge. */
-static int clip_chain(const poly *in, const chain *ch, double tol, poly *o)
+ * comment) in one pass, into out, starting at s0, a vertex in D (see
+ * first_inside).  The boundary of D is the chain, its pieces in counter-
+ * clockwise order about the origin, and in (star-shaped about the origin,
+ * counter-clockwise) leaves and re-enters D in that angular order, so
+ * between leaving across piece i and re-entering across piece j it follows
+ * the chain through bends i..j-1.  Each vertex is classified once per line
+ * (snapped values) and every edge reads those; the outside part of an edge
+ * is the union of where it is beyond h and where it is in the wedge beyond
+ * p and q, with the same tie rules and the same guard for an edge cutting
+ * past the reflex bend as clip_wedge.  Most edges cannot leave D
+ * (edge_may_cut): their first vertex is copied and nothing else is done. */
+static void clip_chain(const poly *in, const chain *ch, const lines *L, size_t s0, double tol,
+                       poly *o)
 {
     poly_reset(o);
     size_t n = in->n;
     const double *X = in->x, *Y = in->y;
-    int r = ch->reflex, h = r == 0 ? 2 : 0, p = r, q = r + 1;
-    double hx = ch->nx[h], hy = ch->ny[h], hc = ch->c[h], th = piece_tol(ch, h, tol);
-    double px = ch->nx[p], py = ch->ny[p], pc = ch->c[p], tp = piece_tol(ch, p, tol);
-    double qx = ch->nx[q], qy = ch->ny[q], qc = ch->c[q], tq = piece_tol(ch, q, tol);
-    double apx = ch->bx[r], apy = ch->by[r];
-    size_t s0 = n;
-    for (size_t i = 0; i < n; i++) {
-        double x = X[i], y = Y[i];
-        if (!(hx * x + hy * y - hc > th) && !(px * x + py * y - pc > tp && qx * x + qy * y - qc > tq)) {
-            s0 = i;
-            break;
+    const int h = L->h, p = L->p, q = L->q;
+    const double hx = L->hx, hy = L->hy, hc = L->hc, th = L->th;
+    const double px = L->px, py = L->py, pc = L->pc, tp = L->tp;
+    const double qx = L->qx, qy = L->qy, qc = L->qc, tq = L->tq;
+    const double apx = L->apx, apy = L->apy;
+    const unsigned char *mk = in->mk;
+    /* plain: the last vertex emitted is the one before A in the input, so
+     * A needs no merge test (consecutive vertices of a finished polygon are
+     * more than tol apart) */
+    int xp = 0, plain = 0;
+    size_t ia = s0;
+    for (size_t e = 0; e < n;) {
+        size_t ib = ia + 1 == n ? 0 : ia + 1;
+        unsigned mA = mk[ia], mB = mk[ib];
+        if (!edge_may_cut(mA, mB)) {
+            /* a run of edges that cannot leave D: their first vertices
+             * (all in D) are copied */
+            size_t k = 1, jb = ib;
+            while (e + k < n) {
+                size_t jn = jb + 1 == n ? 0 : jb + 1;
+                if (edge_may_cut(mk[jb], mk[jn])) break;
+                jb = jn, k++;
+            }
+            if (ia + k <= n) {
+                emit_run(o, X, Y, ia, ia + k, &plain, tol);
+            } else {
+                emit_run(o, X, Y, ia, n, &plain, tol);
+                emit_run(o, X, Y, 0, ia + k - n, &plain, tol);
+            }
+            e += k, ia = jb;
+            continue;
         }
-    }
-    if (s0 == n) return 0;
-    double ax = X[s0], ay = Y[s0];
-    double shA = snap(hx * ax + hy * ay - hc, th), spA = snap(px * ax + py * ay - pc, tp),
-           sqA = snap(qx * ax + qy * ay - qc, tq);
-    int oA = 0, xp = 0; /* A outside D; the piece the boundary left D across */
-    size_t ib = s0;
-    for (size_t e = 0; e < n; e++) {
-        ib = ib + 1 == n ? 0 : ib + 1;
-        double bx = X[ib], by = Y[ib];
-        double shB = snap(hx * bx + hy * by - hc, th), spB = snap(px * bx + py * by - pc, tp),
-               sqB = snap(qx * bx + qy * by - qc, tq);
-        int wA = spA > 0 && sqA > 0, wB = spB > 0 && sqB > 0;
-        int oB = shB > 0 || wB;
-        double ex = bx - ax, ey = by - ay;
-        if (!oA) emit(o, ax, ay, tol);
-        if (oA || oB || shA > 0 || shB > 0 || ((spA > 0 || spB > 0) && (sqA > 0 || sqB > 0))) {
+        double ax = X[ia], ay = Y[ia], bx = X[ib], by = Y[ib];
+        unsigned oA = outside_bits(mA), oB = outside_bits(mB);
+        e++, ia = ib;
+        if (!oA) {
+            size_t m0 = o->n;
+            if (plain) emit_next(o, ax, ay);
+            else emit(o, ax, ay, tol);
+            plain = o->n > m0;
+        }
+        /* an edge with neither end outside D and no end beyond h can only
+         * cut past the reflex bend, which needs the bend on its left */
+        if (((mA | mB) & 1) || oA || oB || (bx - ax) * (apy - ay) - (by - ay) * (apx - ax) > 0) {
+            plain = 0;
+            if (((mA | mB) & 6) != 6) {
+                /* only h can cut here: a plain half-plane crossing (what
+                 * the general case below does with one span) */
+                double shA = snap(hx * ax + hy * ay - hc, th), shB = snap(hx * bx + hy * by - hc, th);
+                double t = cross_t(shA, shB);
+                if (!oA) {
+                    emit(o, ax + t * (bx - ax), ay + t * (by - ay), tol);
+                    xp = h;
+                } else if (!oB) {
+                    for (int m = xp; m < h; m++) emit(o, ch->bx[m], ch->by[m], tol);
+                    emit(o, ax + t * (bx - ax), ay + t * (by - ay), tol);
+                }
+                continue;
+            }
+            double shA = snap(hx * ax + hy * ay - hc, th), spA = snap(px * ax + py * ay - pc, tp),
+                   sqA = snap(qx * ax + qy * ay - qc, tq);
+            double shB = snap(hx * bx + hy * by - hc, th), spB = snap(px * bx + py * by - pc, tp),
+                   sqB = snap(qx * bx + qy * by - qc, tq);
+            int wA = spA > 0 && sqA > 0, wB = spB > 0 && sqB > 0;
+            double ex = bx - ax, ey = by - ay;
             span sp[2];
             int ns = 0;
             double l0, l1;
@@ -502,37 +649,20 @@ static int clip_chain(const poly *in, const chain *ch, double tol, poly *o)
                 emit(o, ax + sp[k].hi * ex, ay + sp[k].hi * ey, tol);
             }
         }
-        ax = bx, ay = by, shA = shB, spA = spB, sqA = sqB, oA = oB;
     }
     finish(o, tol);
-    return 1;
-}
-
-/* Whether a vertex lies beyond the plain half-plane of a three-piece
- * chain (*beyond) or in its wedge (*wedge), each line with its tolerance. */
-static void outside_tests(const poly *a, const chain *ch, double tol, int *beyond, int *wedge)
-{
-    int r = ch->reflex, h = r == 0 ? 2 : 0, p = r, q = r + 1;
-    double hx = ch->nx[h], hy = ch->ny[h], hc = ch->c[h], th = piece_tol(ch, h, tol);
-    double px = ch->nx[p], py = ch->ny[p], pc = ch->c[p], tp = piece_tol(ch, p, tol);
-    double qx = ch->nx[q], qy = ch->ny[q], qc = ch->c[q], tq = piece_tol(ch, q, tol);
-    int be = 0, we = 0;
-    for (size_t k = 0; k < a->n; k++) {
-        double x = a->x[k], y = a->y[k];
-        be |= hx * x + hy * y - hc > th;
-        we |= px * x + py * y - pc > tp && qx * x + qy * y - qc > tq;
-    }
-    *beyond = be, *wedge = we;
 }
 
 /* *a cut by the dominance region of the chain's owner, ping-ponging
- * through b; the result ends in *a; returns 1 when it may have clipped.  A
- * three-piece chain cuts in one pass (clip_chain); with sure = 0 a scan
- * first leaves alone a polygon inside the region, the common case for the
- * farther candidates (no vertex beyond the plain half-plane, none in the
- * wedge, and the wedge's apex not inside the polygon, the one way the
- * wedge can take a part without holding a vertex).  The two-step path
- * (half-plane, then wedge) is kept for a polygon with no vertex in D. */
+ * through b; the result ends in *a; returns 1 when it may have changed.
+ * The vertices are classified once (classify_chain): when no edge can leave D
+ * the polygon stays as it is; with sure = 0 (the certificate's candidates,
+ * which mostly take nothing) it also stays when no vertex is beyond the
+ * plain half-plane, none in the wedge, and the wedge's apex is not inside
+ * the polygon, the one way the wedge can take a part without holding a
+ * vertex.  A three-piece chain then cuts in one pass (clip_chain); the
+ * two-step path (half-plane, then wedge) is kept for a polygon with no
+ * vertex in D. */
 static int clip_dominance(poly *a, poly *b, const chain *ch, double tol, int sure)
 {
     if (ch->np == 1) {
@@ -545,35 +675,38 @@ static int clip_dominance(poly *a, poly *b, const chain *ch, double tol, int sur
         a->overflow |= b->overflow;
         return 1;
     }
-    int r = ch->reflex, h = r == 0 ? 2 : 0; /* h: the plain half-plane */
-    int p = r, q = r + 1;                  /* the pieces at the reflex bend */
-    double hx = ch->nx[h], hy = ch->ny[h], hc = ch->c[h], th = piece_tol(ch, h, tol);
-    double px = ch->nx[p], py = ch->ny[p], pc = ch->c[p], tp = piece_tol(ch, p, tol);
-    double qx = ch->nx[q], qy = ch->ny[q], qc = ch->c[q], tq = piece_tol(ch, q, tol);
-    /* a vertex beyond h, a vertex in the wedge, or the reflex bend inside
-     * the polygon: the ways D can take something (not asked for the
-     * candidates that nearly always cut, the 1-ring: clip_chain finds out) */
+    lines L;
+    lines_of(ch, tol, &L);
+    classify_chain(a, &L);
+    size_t s0 = first_inside(a);
     int beyond = 0, wedge = 0;
     if (!sure) {
-        outside_tests(a, ch, tol, &beyond, &wedge);
-        if (!beyond && !wedge && !apex_inside(a, ch->bx[r], ch->by[r])) return 0;
+        /* the 1-ring nearly always cuts: its scan is left out */
+        unsigned f = scan_classes(a);
+        if (!(f & SEEN_EDGE)) return 0;
+        beyond = (f & SEEN_BEYOND) != 0, wedge = (f & SEEN_WEDGE) != 0;
+        if (!beyond && !wedge && !apex_inside(a, L.apx, L.apy)) return 0;
     }
-    if (clip_chain(a, ch, tol, b)) {
+    if (s0 < a->n) {
+        clip_chain(a, ch, &L, s0, tol, b);
         swap_poly(a, b);
         a->overflow |= b->overflow;
         return 1;
     }
     /* no vertex in D: the two-step path */
-    if (sure) outside_tests(a, ch, tol, &beyond, &wedge);
+    if (sure) {
+        unsigned f = scan_classes(a);
+        beyond = (f & SEEN_BEYOND) != 0, wedge = (f & SEEN_WEDGE) != 0;
+    }
     if (beyond) {
-        clip_half(a, hx, hy, hc, th, tol, b);
+        clip_half(a, L.hx, L.hy, L.hc, L.th, tol, b);
         swap_poly(a, b);
         a->overflow |= b->overflow;
         if (a->overflow || a->n == 0) return 1;
-        wedge = vertex_in_wedge(a, px, py, pc, tp, qx, qy, qc, tq);
+        wedge = vertex_in_wedge(a, L.px, L.py, L.pc, L.tp, L.qx, L.qy, L.qc, L.tq);
     }
-    if (!wedge && !apex_inside(a, ch->bx[r], ch->by[r])) return beyond;
-    clip_wedge(a, px, py, pc, tp, qx, qy, qc, tq, ch->bx[r], ch->by[r], tol, b);
+    if (!wedge && !apex_inside(a, L.apx, L.apy)) return beyond;
+    clip_wedge(a, L.px, L.py, L.pc, L.tp, L.qx, L.qy, L.qc, L.tq, L.apx, L.apy, tol, b);
     swap_poly(a, b);
     a->overflow |= b->overflow;
     return 1;
@@ -620,14 +753,18 @@ static inline double linf(double dx, double dy)
     return dx > dy ? dx : dy;
 }
 
-/* The two polygon buffers in the scratch arrays. */
-static void halves(cvt_cells *c, poly *a, poly *b)
+/* The two polygon buffers in the scratch arrays, and the class bytes of a
+ * clip's input in c->cc_in (the L2 cells' flags, unused here). */
+static cvt_status halves(cvt_cells *c, poly *a, poly *b)
 {
     size_t half = c->cap_s / 2;
+    if (half + 8 > c->cap_in) CVT_TRY(cvt_grow(c->alloc, (void **)&c->cc_in, &c->cap_in, half + 8, 1));
     a->x = c->sx, a->y = c->sy, a->cap = half, a->overflow = 0;
     b->x = c->sx + half, b->y = c->sy + half, b->cap = half, b->overflow = 0;
+    a->mk = b->mk = c->cc_in;
     poly_reset(a);
     poly_reset(b);
+    return CVT_OK;
 }
 
 /* Makes room for one more cut of *a: a half-plane clip emits at most 2
@@ -640,7 +777,7 @@ static cvt_status room_for_cut(cvt_cells *c, poly *a, poly *b)
     CVT_TRY(cvt_cells_reserve_scratch(c, need));
     memmove(c->sx, c->sx + off, n * sizeof(double));
     memmove(c->sy, c->sy + off, n * sizeof(double));
-    halves(c, a, b);
+    CVT_TRY(halves(c, a, b));
     a->n = n;
     return CVT_OK;
 }
@@ -668,6 +805,10 @@ static inline size_t bucket_y(const grid *gr, double y)
     return f <= 0 ? 0 : f >= (double)(gr->ny - 1) ? gr->ny - 1 : (size_t)f;
 }
 
+/* The dual path takes fans of at most DUAL_MAX triangles (see dual_cell);
+ * its polygon has at most 3 vertices a ring vertex. */
+enum { DUAL_MAX = 24, EB_MAX = 3 * DUAL_MAX + 4 };
+
 /* Per-build state of the cell construction. */
 typedef struct builder {
     const cvt_dt *dt;
@@ -677,6 +818,11 @@ typedef struct builder {
     grid gr;
     uint32_t *vmark; /* n_points + 1: the cell that last met the vertex */
     uint32_t *tmark; /* n_tri: the cell whose flood last queued the triangle */
+    int box;         /* the domain is its bounding box */
+    /* the dual path's edge boxes of the current cell (neb = 0: none; see
+     * inside_all), padded to a multiple of 4 with empty boxes */
+    size_t neb;
+    double ebx0[EB_MAX], ebx1[EB_MAX], eby0[EB_MAX], eby1[EB_MAX];
 } builder;
 
 /* Grid bucket counts above this send the certificate to the flood. */
@@ -737,6 +883,22 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     return CVT_OK;
 }
 
+/* 0 when (x, y) (relative to the generator) lies outside every edge box
+ * of the dual polygon grown by 4 tol: then it is strictly farther than the
+ * generator from every point of the polygon's boundary (inside_all says
+ * why), so it takes nothing from the polygon (star-shaped), whatever the
+ * tie rule, nor from the smaller polygons cuts make of it. */
+static inline int near_edges(const builder *B, double x, double y)
+{
+    const double t4 = 4 * B->tol;
+    v4l in = {0, 0, 0, 0};
+    for (size_t q = 0; q < B->neb; q += 4) {
+        in |= (load4(B->ebx0 + q) - t4 <= x) & (load4(B->ebx1 + q) + t4 >= x) &
+              (load4(B->eby0 + q) - t4 <= y) & (load4(B->eby1 + q) + t4 >= y);
+    }
+    return (in[0] | in[1] | in[2] | in[3]) != 0;
+}
+
 /* Cuts *a by D_ij, j = the generator at xj, unless the octagon (of *a, or
  * of a polygon holding it) shows that j takes nothing.  *cut says if the
  * polygon may have changed. */
@@ -744,8 +906,9 @@ static inline cvt_status cut_by(builder *B, poly *a, poly *b, const double *g, c
                                 const octagon *o, int *cut)
 {
     chain ch;
-    make_chain(g, xj, g[0], g[1], &ch);
     *cut = 0;
+    if (o && B->neb && !near_edges(B, xj[0] - g[0], xj[1] - g[1])) return CVT_OK;
+    make_chain(g, xj, g[0], g[1], &ch);
     if (o && octagon_inside(o, &ch, B->tol)) return CVT_OK;
     CVT_TRY(room_for_cut(B->c, a, b));
     *cut = clip_dominance(a, b, &ch, B->tol, o == NULL);
@@ -754,9 +917,10 @@ static inline cvt_status cut_by(builder *B, poly *a, poly *b, const double *g, c
 
 static inline int in_list(const cvt_idx *l, size_t m, cvt_idx j)
 {
-    for (size_t e = 0; e < m; e++)
-        if (l[e] == j) return 1;
-    return 0;
+    /* no early exit: the ring is short, the exit a misprediction */
+    int f = 0;
+    for (size_t e = 0; e < m; e++) f |= l[e] == j;
+    return f;
 }
 
 /* The certificate by a flood over the triangulation, for cells whose
@@ -809,17 +973,282 @@ static cvt_status flood(builder *B, cvt_idx i, uint32_t s, cvt_idx seed, size_t 
     return CVT_OK;
 }
 
+/* The clipping path: the domain polygon cut by D_ij for each j of the
+ * 1-ring c->fan[0..m), nearest first (the ring is reordered so), with the
+ * radius of security: with R the polygon's current reach, for y in it and
+ * |x_j - x_i| > 2R, |y - x_j| >= |x_j - x_i| - |y - x_i| > 2R - R >=
+ * |y - x_i|, so j takes nothing (R only shrinks as cuts are made). */
+static cvt_status ring_cut(builder *B, const double *g, size_t m, poly *a, poly *b)
+{
+    const cvt_domain *dom = B->dom;
+    cvt_cells *c = B->c;
+    const double *xy = B->dt->xy;
+    const double tol = B->tol, gx = g[0], gy = g[1];
+    /* nearest first (insertion sort: the ring is short), so that the
+     * polygon shrinks early */
+    for (size_t e = 1; e < m; e++) {
+        cvt_idx j = c->fan[e];
+        double d = linf(xy[2 * (size_t)j] - gx, xy[2 * (size_t)j + 1] - gy);
+        size_t r = e;
+        while (r > 0) {
+            cvt_idx h = c->fan[r - 1];
+            if (linf(xy[2 * (size_t)h] - gx, xy[2 * (size_t)h + 1] - gy) <= d) break;
+            c->fan[r] = h;
+            r--;
+        }
+        c->fan[r] = j;
+    }
+    size_t nd = dom->loop_start[1];
+    poly_reset(a);
+    for (size_t q = 0; q < nd; q++) emit(a, dom->x[q] - gx, dom->y[q] - gy, tol);
+    finish(a, tol);
+    /* R is brought up to date only when it could stop the loop: a stale
+     * (larger) R just lets a neighbour that takes nothing cut, which
+     * changes nothing */
+    double R = reach(a);
+    int cut, fresh = 1;
+    for (size_t e = 0; e < m && a->n; e++) {
+        const double *xj = xy + 2 * (size_t)c->fan[e];
+        double d = linf(xj[0] - gx, xj[1] - gy);
+        if (d > 2 * R + tol && !fresh) R = reach(a), fresh = 1;
+        if (d > 2 * R + tol) break;
+        CVT_TRY(cut_by(B, a, b, g, xj, NULL, &cut));
+        fresh = 0;
+    }
+    return CVT_OK;
+}
+
+/* The dual path.  Most cells are made without clipping, from the fan of
+ * the triangulation: with x_i at the origin and j_0 .. j_{m-1} the 1-ring
+ * in counter-clockwise order, c_e is the centre of the circumsquare of
+ * (x_i, j_e, j_{e+1}), and the candidate polygon P walks the bisector chain
+ * of (i, j_e) from c_{e-1} to c_e through the bends between them.  P is
+ * taken only when it proves to be D_{i,j_0} n .. n D_{i,j_{m-1}} itself,
+ * which is what the clipping of the 1-ring gives, by these checks (all
+ * up to the clipping's tolerances):
+ *   - each c_e lies on the chains of j_e and j_{e+1}, and each chain is
+ *     walked forwards (u, its counter-clockwise parameter, grows), so every
+ *     edge of P lies on the bisector of i and a ring vertex;
+ *   - every edge turns counter-clockwise about the origin and P winds once
+ *     around it: P is star-shaped about the origin;
+ *   - P lies in every D_{i,j_e} (inside_all: no ring vertex in the squares
+ *     the points of an edge are the centres of, or the tie rule's
+ *     half-plane) and strictly inside the domain.
+ * Then P is in the intersection, and nothing of the intersection is
+ * outside P: a ray from the origin leaves P across the chain of some j_e,
+ * and beyond that point it is outside D_{i,j_e} (D is star-shaped about the
+ * origin, its boundary crossed once).  Nothing here asks the triangulation
+ * to be L-inf Delaunay: a fan that is not fails a check (or is caught by
+ * the certificate, which runs on P as on a clipped polygon).  Open fans,
+ * ties that leave a square sliding or no square at all, and anything else
+ * unusual go to the clipping. */
+
+/* Counter-clockwise parameter along a chain: the middle piece's heading
+ * (-ny, nx), which every piece advances along. */
+static inline double chain_u(const chain *ch, double x, double y)
+{
+    int m = ch->np == 3 ? 1 : 0;
+    return -ch->ny[m] * x + ch->nx[m] * y;
+}
+
+/* 1 when (x, y) lies on the chain, up to the line's tolerance; *u its
+ * parameter; ub: the parameters of the bends. */
+static inline int on_chain(const chain *ch, const double *ub, double x, double y, double tol,
+                           double *u)
+{
+    double uu = chain_u(ch, x, y);
+    int p = ch->np == 3 ? (uu < ub[0] ? 0 : uu > ub[1] ? 2 : 1) : 0;
+    *u = uu;
+    return fabs(ch->nx[p] * x + ch->ny[p] * y - ch->c[p]) <= piece_tol(ch, p, tol);
+}
+
+/* The centre of the smallest square with the origin, p and q on its
+ * boundary, when it is unique (pred_linf.c, section 5: the middle point of
+ * the wide direction on the top or the bottom side); 0 otherwise.  Rounded
+ * arithmetic: the result is only a candidate, checked by on_chain. */
+static int centre3(double px, double py, double qx, double qy, double *cx, double *cy)
+{
+    double x0 = px < qx ? px : qx, x1 = px < qx ? qx : px;
+    double y0 = py < qy ? py : qy, y1 = py < qy ? qy : py;
+    x0 = x0 < 0 ? x0 : 0, x1 = x1 > 0 ? x1 : 0;
+    y0 = y0 < 0 ? y0 : 0, y1 = y1 > 0 ? y1 : 0;
+    double w = x1 - x0, h = y1 - y0;
+    if (w == h && w > 0) {
+        /* the box itself (any middle point is on its boundary, or there
+         * is no circumsquare, which on_chain then finds) */
+        *cx = 0.5 * x0 + 0.5 * x1, *cy = 0.5 * y0 + 0.5 * y1;
+        return 1;
+    }
+    /* in the wide direction the one point strictly between the extremes
+     * (the origin being the third); its other coordinate, on a side */
+    double m;
+    if (w > h) {
+        if (px > x0 && px < x1) m = py;
+        else if (qx > x0 && qx < x1) m = qy;
+        else if (x0 < 0 && x1 > 0) m = 0;
+        else return 0;
+        *cx = 0.5 * x0 + 0.5 * x1;
+        if (m == y1) *cy = y1 - 0.5 * w;
+        else if (m == y0) *cy = y0 + 0.5 * w;
+        else return 0;
+        return 1;
+    }
+    if (py > y0 && py < y1) m = px;
+    else if (qy > y0 && qy < y1) m = qx;
+    else if (y0 < 0 && y1 > 0) m = 0;
+    else return 0;
+    *cy = 0.5 * y0 + 0.5 * y1;
+    if (m == x1) *cx = x1 - 0.5 * h;
+    else if (m == x0) *cx = x0 + 0.5 * h;
+    else return 0;
+    return 1;
+}
+
+/* P inside every D_{i,j_e}.  A chain of one piece (aligned or diagonal
+ * pair, the tie rule's line) is a half-plane: every vertex inside it.  For
+ * the others D_{i,j} = { y : |y| <= |y - x_j| } (no ties: the equidistant
+ * set is the chain), so an edge y0 y1 of P is inside when x_j is strictly
+ * inside none of the squares S(y) = { z : |z - y| < |y| } of its points.
+ * |y| is convex along the edge (a norm), so S(y0 + t (y1 - y0)) lies in
+ * (1 - t) S(y0) + t S(y1) (Minkowski sums of one convex square): the
+ * squares of the edge lie in the convex hull of the two end squares, and
+ * x_j outside their bounding box (up to 4 tol) is enough.  The boxes are
+ * kept in B for the certificate (near_edges).  rx, ry: the ring, relative
+ * to x_i. */
+static int inside_all(builder *B, const poly *a, const chain *ch, const double *rx,
+                      const double *ry, size_t m, double tol)
+{
+    size_t n = a->n;
+    const double *X = a->x, *Y = a->y;
+    double jx[DUAL_MAX + 3], jy[DUAL_MAX + 3];
+    size_t k = 0;
+    for (size_t e = 0; e < m; e++) {
+        const chain *h = ch + e;
+        if (h->np == 3) {
+            jx[k] = rx[e], jy[k] = ry[e], k++;
+            continue;
+        }
+        double nx = h->nx[0], ny = h->ny[0], c = h->c[0], tl = piece_tol(h, 0, tol);
+        for (size_t q = 0; q < n; q++)
+            if (nx * X[q] + ny * Y[q] - c > tl) return 0;
+    }
+    /* the edge boxes, kept for the certificate (near_edges) */
+    double x0 = X[n - 1], y0 = Y[n - 1], r0 = linf(x0, y0);
+    for (size_t q = 0; q < n; q++) {
+        double x1 = X[q], y1 = Y[q], r1 = linf(x1, y1);
+        B->ebx0[q] = x0 - r0 < x1 - r1 ? x0 - r0 : x1 - r1;
+        B->ebx1[q] = x0 + r0 > x1 + r1 ? x0 + r0 : x1 + r1;
+        B->eby0[q] = y0 - r0 < y1 - r1 ? y0 - r0 : y1 - r1;
+        B->eby1[q] = y0 + r0 > y1 + r1 ? y0 + r0 : y1 + r1;
+        x0 = x1, y0 = y1, r0 = r1;
+    }
+    size_t nb = n;
+    for (; nb % 4; nb++) B->ebx0[nb] = B->eby0[nb] = INFINITY, B->ebx1[nb] = B->eby1[nb] = -INFINITY;
+    if (k == 0) {
+        B->neb = nb;
+        return 1;
+    }
+    /* four ring vertices at a time; the padding lies outside every box */
+    for (; k % 4; k++) jx[k] = INFINITY, jy[k] = INFINITY;
+    v4l bad = {0, 0, 0, 0};
+    const double t4 = 4 * tol;
+    for (size_t q = 0; q < n; q++) {
+        double lx = B->ebx0[q] + t4, hx = B->ebx1[q] - t4;
+        double ly = B->eby0[q] + t4, hy = B->eby1[q] - t4;
+        for (size_t e = 0; e < k; e += 4) {
+            v4d u = load4(jx + e), v = load4(jy + e);
+            bad |= (u > lx) & (u < hx) & (v > ly) & (v < hy);
+        }
+    }
+    if (bad[0] | bad[1] | bad[2] | bad[3]) return 0;
+    B->neb = nb;
+    return 1;
+}
+
+/* P strictly inside a convex polygon domain (by more than tol, every edge
+ * counter-clockwise); g: the generator. */
+static int inside_domain(const builder *B, const poly *a, const double *g)
+{
+    const cvt_domain *dom = B->dom;
+    const double tol = B->tol;
+    size_t nd = dom->loop_start[1];
+    for (size_t k = 0, l = nd - 1; k < nd; l = k++) {
+        double ex = dom->x[k] - dom->x[l], ey = dom->y[k] - dom->y[l];
+        double ox = dom->x[l] - g[0], oy = dom->y[l] - g[1];
+        double el = sqrt(ex * ex + ey * ey);
+        for (size_t q = 0; q < a->n; q++)
+            if (!(ex * (a->y[q] - oy) - ey * (a->x[q] - ox) > tol * el)) return 0;
+    }
+    return 1;
+}
+
+/* The candidate polygon of the fan ring[0..m) (counter-clockwise, closed)
+ * into *a, checked; 1 when it is D_{i,j_0} n .. n D_{i,j_{m-1}} (see the
+ * comment above), 0 when the clipping must make the cell. */
+static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
+                     octagon *o)
+{
+    const double *xy = B->dt->xy;
+    const double tol = B->tol;
+    chain ch[DUAL_MAX];
+    double cx[DUAL_MAX], cy[DUAL_MAX];
+    if (m < 3 || m > DUAL_MAX) return 0;
+    /* the centres first: a tie (a grid's sliding squares) fails here */
+    for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1) {
+        const double *p = xy + 2 * (size_t)ring[e], *q = xy + 2 * (size_t)ring[f];
+        if (!centre3(p[0] - g[0], p[1] - g[1], q[0] - g[0], q[1] - g[1], cx + e, cy + e))
+            return 0;
+    }
+    poly_reset(a);
+    for (size_t e = 0, d = m - 1; e < m; d = e++) {
+        chain *h = ch + e;
+        make_chain(g, xy + 2 * (size_t)ring[e], g[0], g[1], h);
+        double ub[2] = {0, 0}, u0, u1;
+        if (h->np == 3) ub[0] = chain_u(h, h->bx[0], h->by[0]), ub[1] = chain_u(h, h->bx[1], h->by[1]);
+        if (!on_chain(h, ub, cx[d], cy[d], tol, &u0) || !on_chain(h, ub, cx[e], cy[e], tol, &u1))
+            return 0;
+        if (u0 > u1 + tol) return 0;
+        emit(a, cx[d], cy[d], tol);
+        for (int k = 0; k + 1 < h->np; k++)
+            if (ub[k] > u0 && ub[k] < u1) emit(a, h->bx[k], h->by[k], tol);
+    }
+    finish(a, tol);
+    size_t n = a->n;
+    if (n < 3 || a->overflow) return 0;
+    /* star-shaped: every edge counter-clockwise, one turn; and (a box
+     * domain) strictly inside the domain */
+    int turns = 0, ok = 1;
+    const cvt_domain *dom = B->dom;
+    double x0 = dom->xmin - g[0] + tol, x1 = dom->xmax - g[0] - tol;
+    double y0 = dom->ymin - g[1] + tol, y1 = dom->ymax - g[1] - tol;
+    double px = a->x[n - 1], py = a->y[n - 1];
+    for (size_t q = 0; q < n; q++) {
+        double x = a->x[q], y = a->y[q];
+        ok &= (px * y - py * x > 0) & (x > x0) & (x < x1) & (y > y0) & (y < y1);
+        turns += (py < 0) & (y >= 0);
+        px = x, py = y;
+    }
+    if (!ok || turns != 1 || (!B->box && !inside_domain(B, a, g))) return 0;
+    double rx[DUAL_MAX], ry[DUAL_MAX];
+    for (size_t e = 0; e < m; e++) {
+        const double *p = xy + 2 * (size_t)ring[e];
+        rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
+    }
+    if (!inside_all(B, a, ch, rx, ry, m, tol)) return 0;
+    octagon_of(a, o);
+    return 1;
+}
+
 /* The cell of generator i (stamp s: its place in the order cells are made,
  * plus one), appended to c->vx, c->vy at *cur.
  *
- * 1. The 1-ring, nearest first, with the radius of security: with R the
- *    polygon's current reach, for y in it and |x_j - x_i| > 2R, |y - x_j|
- *    >= |x_j - x_i| - |y - x_i| > 2R - R >= |y - x_i|, so j takes nothing
- *    (R only shrinks as cuts are made).
+ * 1. The 1-ring: the polygon of the dual path (dual_cell) when its checks
+ *    pass, else the domain clipped by the ring (ring_cut).  Either way the
+ *    polygon is the domain cut by D_ij for every j of the ring.
  * 2. The certificate: every generator that can take a part of the polygon
  *    lies in its danger box (danger_box, inside the square of radius 2R);
- *    those the grid holds there, outside the 1-ring, are tested (octagon
- *    first) and cut by.  Where the grid is too coarse for the local
+ *    those the grid holds there, outside the 1-ring, are tested (the dual
+ *    polygon's edge boxes, near_edges, then the octagon) and cut by.  Where the grid is too coarse for the local
  *    density the flood over the triangulation does the same.
  *
  * Why the flood finds every vertex in the box Q: Q meets the convex hull
@@ -847,11 +1276,13 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     /* the 1-ring, and one finite triangle of the fan to start a flood */
     cvt_idx t0 = dt->vert_tri[i], t = t0, seed = CVT_NONE;
     size_t m = 0;
+    int closed = 1;
     do {
         const cvt_idx *v = tv + 3 * (size_t)t;
         int k = v[0] == i ? 0 : v[1] == i ? 1 : v[2] == i ? 2 : -1;
         CVT_ASSERT(k >= 0 && m <= limit);
         if (t < nt) seed = t;
+        else closed = 0;
         cvt_idx j = v[NXT(k)];
         if (j != inf) {
             if (m + 1 >= c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
@@ -860,45 +1291,20 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
         t = ta[3 * (size_t)t + NXT(k)];
     } while (t != t0);
     CVT_ASSERT(seed != CVT_NONE);
-    /* nearest first (insertion sort: the ring is short), so that the
-     * polygon shrinks early */
-    for (size_t e = 1; e < m; e++) {
-        cvt_idx j = c->fan[e];
-        double d = linf(xy[2 * (size_t)j] - gx, xy[2 * (size_t)j + 1] - gy);
-        size_t r = e;
-        while (r > 0) {
-            cvt_idx h = c->fan[r - 1];
-            if (linf(xy[2 * (size_t)h] - gx, xy[2 * (size_t)h + 1] - gy) <= d) break;
-            c->fan[r] = h;
-            r--;
-        }
-        c->fan[r] = j;
-    }
-
     size_t nd = dom->loop_start[1];
-    CVT_TRY(cvt_cells_reserve_scratch(c, nd + 64));
+    CVT_TRY(cvt_cells_reserve_scratch(c, (nd > 3 * m ? nd : 3 * m) + 64));
     poly a, b;
-    halves(c, &a, &b);
-    for (size_t q = 0; q < nd; q++) emit(&a, dom->x[q] - gx, dom->y[q] - gy, tol);
-    finish(&a, tol);
-    /* R is brought up to date only when it could stop the loop: a stale
-     * (larger) R just lets a neighbour that takes nothing cut, which
-     * changes nothing */
-    double R = reach(&a);
-    int cut, fresh = 1;
-    for (size_t e = 0; e < m && a.n; e++) {
-        const double *xj = xy + 2 * (size_t)c->fan[e];
-        double d = linf(xj[0] - gx, xj[1] - gy);
-        if (d > 2 * R + tol && !fresh) R = reach(&a), fresh = 1;
-        if (d > 2 * R + tol) break;
-        CVT_TRY(cut_by(B, &a, &b, g, xj, NULL, &cut));
-        fresh = 0;
+    CVT_TRY(halves(c, &a, &b));
+    int cut;
+    octagon o;
+    B->neb = 0;
+    if (!(closed && dual_cell(B, g, c->fan, m, &a, &o))) {
+        CVT_TRY(ring_cut(B, g, m, &a, &b));
+        octagon_of(&a, &o);
     }
 
     /* the certificate */
-    octagon o;
     double box[4];
-    octagon_of(&a, &o);
     danger_box(&o, 4 * tol, box);
     const grid *gr = &B->gr;
     size_t bx0 = bucket_x(gr, gx + box[0]), bx1 = bucket_x(gr, gx + box[1]);
@@ -909,16 +1315,27 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     if (scan > GRID_MAX_SCAN) {
         CVT_TRY(flood(B, i, s, seed, m, &a, &b, &o, box));
     } else {
-        for (size_t y = by0; y <= by1 && a.n; y++) {
+        /* the points in the box first, without branches (about half the
+         * scanned ones are, a coin toss for the predictor), then those
+         * still in the box as it shrinks */
+        cvt_idx cand[GRID_MAX_SCAN];
+        size_t nc = 0;
+        for (size_t y = by0; y <= by1; y++) {
             size_t q1 = gr->start[y * gr->nx + bx1 + 1];
-            for (size_t q = gr->start[y * gr->nx + bx0]; q < q1 && a.n; q++) {
+            for (size_t q = gr->start[y * gr->nx + bx0]; q < q1; q++) {
                 double dx = gr->xy[2 * q] - gx, dy = gr->xy[2 * q + 1] - gy;
-                if (dx < box[0] || dx > box[1] || dy < box[2] || dy > box[3]) continue;
-                cvt_idx j = gr->id[q];
-                if (j == i || in_list(c->fan, m, j)) continue;
-                CVT_TRY(cut_by(B, &a, &b, g, gr->xy + 2 * q, &o, &cut));
-                if (cut) octagon_of(&a, &o), danger_box(&o, 4 * tol, box);
+                cand[nc] = (cvt_idx)q;
+                nc += (dx >= box[0]) & (dx <= box[1]) & (dy >= box[2]) & (dy <= box[3]);
             }
+        }
+        for (size_t e = 0; e < nc && a.n; e++) {
+            size_t q = cand[e];
+            double dx = gr->xy[2 * q] - gx, dy = gr->xy[2 * q + 1] - gy;
+            if (dx < box[0] || dx > box[1] || dy < box[2] || dy > box[3]) continue;
+            cvt_idx j = gr->id[q];
+            if (j == i || in_list(c->fan, m, j)) continue;
+            CVT_TRY(cut_by(B, &a, &b, g, gr->xy + 2 * q, &o, &cut));
+            if (cut) octagon_of(&a, &o), danger_box(&o, 4 * tol, box);
         }
     }
 
@@ -939,24 +1356,48 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
     builder B;
     memset(&B, 0, sizeof B);
     B.dt = dt, B.dom = dom, B.c = c, B.tol = 64.0 * DBL_EPSILON * (w > h ? w : h);
+    if (dom->n_loops == 1 && dom->loop_start[1] == 4) {
+        B.box = 1;
+        for (size_t q = 0; q < 4; q++)
+            B.box &= (dom->x[q] == dom->xmin || dom->x[q] == dom->xmax) &&
+                     (dom->y[q] == dom->ymin || dom->y[q] == dom->ymax);
+    }
     uint32_t *count;
     CVT_TRY(build_grid(&B, &count));
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, 16 * n + 64));
     /* cells are made in insertion order (neighbours are near in memory)
-     * into vx, vy, with their offsets in start and their sizes in count... */
-    for (size_t i = 0; i < n; i++) count[i] = 0, c->start[i] = 0;
+     * into vx, vy, their sizes in count (in that order) and in start (by
+     * generator)... */
+    for (size_t i = 0; i < n; i++) c->start[i] = 0;
     size_t cur = 0, made = 0;
     for (size_t k = 0; k < n; k++) {
         cvt_idx i = dt->order[k];
+        if (k + 8 < n) {
+            /* the next cells' generators are far apart in memory */
+            cvt_idx f = dt->order[k + 8];
+            __builtin_prefetch(dt->dup_of + f);
+            __builtin_prefetch(dt->xy + 2 * (size_t)f);
+            __builtin_prefetch(dt->vert_tri + f);
+            /* and the first triangle of a nearer one's fan (none for a
+             * duplicate) */
+            cvt_idx t = dt->vert_tri[dt->order[k + 4]];
+            if (t != CVT_NONE) {
+                __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
+                __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
+            }
+        }
+        count[k] = 0;
         if (dt->dup_of[i] != i) continue;
         size_t c0 = cur;
         CVT_TRY(cell_of(&B, i, (uint32_t)(k + 1), &cur));
-        c->start[i] = (cvt_idx)c0;
-        count[i] = (uint32_t)(cur - c0);
+        c->start[i] = (cvt_idx)(cur - c0);
+        count[k] = (uint32_t)(cur - c0);
         made++;
     }
     /* ...then moved into generator order in the scratch arrays, which
-     * become the output (the two pairs of buffers swap roles) */
+     * become the output (the two pairs of buffers swap roles): offsets by
+     * generator, then the cells read in the order they were made and
+     * written where they belong */
     if (cur + 8 > c->cap_s / 2) {
         size_t c1 = c->cap_s, c2 = c->cap_s;
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->sx, &c1, 2 * (cur + 8), sizeof(double)));
@@ -965,12 +1406,17 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
     }
     size_t pos = 0;
     for (size_t i = 0; i < n; i++) {
-        size_t src = c->start[i], k = count[i];
-        const double *fx = c->vx + src, *fy = c->vy + src;
-        double *tx = c->sx + pos, *ty = c->sy + pos;
-        for (size_t q = 0; q < k; q++) tx[q] = fx[q], ty[q] = fy[q];
+        size_t k = c->start[i];
         c->start[i] = (cvt_idx)pos;
         pos += k;
+    }
+    for (size_t k = 0, src = 0; k < n; k++) {
+        size_t m = count[k];
+        if (!m) continue;
+        size_t dst = c->start[dt->order[k]];
+        memcpy(c->sx + dst, c->vx + src, m * sizeof(double));
+        memcpy(c->sy + dst, c->vy + src, m * sizeof(double));
+        src += m;
     }
     c->start[n] = (cvt_idx)pos;
     double *tmp = c->vx;
