@@ -31,6 +31,7 @@ struct cvt_lloyd {
     cvt_cl_ctx *cl;
     int iter;
     int have_dt;
+    int cells_current; /* dt and cells are those of xy (finish since the last step) */
     char backend[256];
     char err[512];
 };
@@ -177,18 +178,10 @@ static cvt_status cells(cvt_lloyd *L)
     return s;
 }
 
-cvt_status cvt_lloyd_step(cvt_lloyd *L, cvt_iter_info *info)
+/* Integrates the current cells into L->mom; the L-inf energy too when
+ * want_linf. */
+static cvt_status integrate(cvt_lloyd *L, int want_linf)
 {
-    memset(info, 0, sizeof *info);
-    info->iter = ++L->iter;
-    L->err[0] = 0;
-    double t0 = cvt_now();
-    CVT_TRY(triangulate(L));
-    info->repaired = L->dt.stats.repaired;
-    double t1 = cvt_now();
-    CVT_TRY(cells(L));
-    double t2 = cvt_now();
-    int want_linf = L->p.norm == CVT_NORM_LINF;
     cvt_status s;
     if (L->cl) {
         s = cvt_cl_integrate(L->cl, &L->cells, L->xy, L->p.degree, want_linf, &L->mom);
@@ -199,7 +192,23 @@ cvt_status cvt_lloyd_step(cvt_lloyd *L, cvt_iter_info *info)
             snprintf(L->err, sizeof L->err, "the density is negative, NaN or infinite "
                      "somewhere in the domain");
     }
-    if (s != CVT_OK) return s;
+    return s;
+}
+
+cvt_status cvt_lloyd_step(cvt_lloyd *L, cvt_iter_info *info)
+{
+    memset(info, 0, sizeof *info);
+    L->cells_current = 0;
+    info->iter = ++L->iter;
+    L->err[0] = 0;
+    double t0 = cvt_now();
+    CVT_TRY(triangulate(L));
+    info->repaired = L->dt.stats.repaired;
+    double t1 = cvt_now();
+    CVT_TRY(cells(L));
+    double t2 = cvt_now();
+    int want_linf = L->p.norm == CVT_NORM_LINF && L->p.energy_inf;
+    CVT_TRY(integrate(L, want_linf));
     double t3 = cvt_now();
     cvt_ksum e2 = {0, 0}, einf = {0, 0};
     double worst = 0.0;
@@ -221,7 +230,7 @@ cvt_status cvt_lloyd_step(cvt_lloyd *L, cvt_iter_info *info)
         L->xy[2 * i + 1] = ny;
     }
     info->energy = cvt_ksum_get(&e2);
-    info->energy_inf = cvt_ksum_get(&einf);
+    info->energy_inf = want_linf ? cvt_ksum_get(&einf) : NAN;
     info->max_move = worst;
     double t4 = cvt_now();
     info->t_triangulate = t1 - t0;
@@ -234,7 +243,25 @@ cvt_status cvt_lloyd_step(cvt_lloyd *L, cvt_iter_info *info)
 cvt_status cvt_lloyd_finish(cvt_lloyd *L)
 {
     CVT_TRY(triangulate(L));
-    return cells(L);
+    CVT_TRY(cells(L));
+    L->cells_current = 1;
+    return CVT_OK;
+}
+
+cvt_status cvt_lloyd_energy(cvt_lloyd *L, double *e2, double *einf)
+{
+    L->err[0] = 0;
+    if (!L->cells_current) CVT_TRY(cvt_lloyd_finish(L));
+    int want_linf = L->p.norm == CVT_NORM_LINF;
+    CVT_TRY(integrate(L, want_linf));
+    cvt_ksum a = {0, 0}, b = {0, 0};
+    for (size_t i = 0; i < L->n; i++) {
+        cvt_ksum_add(&a, L->mom.e2[i]);
+        if (want_linf) cvt_ksum_add(&b, L->mom.einf[i]);
+    }
+    if (e2) *e2 = cvt_ksum_get(&a);
+    if (einf) *einf = want_linf ? cvt_ksum_get(&b) : NAN;
+    return CVT_OK;
 }
 
 cvt_status cvt_lloyd_run(cvt_lloyd *L, int *done)

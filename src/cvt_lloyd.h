@@ -34,7 +34,8 @@ typedef enum cvt_centroid_path {
 typedef struct cvt_iter_info {
     int iter;             /* 1-based */
     double energy;        /* sum of int rho |y - x_i|_2^2 */
-    double energy_inf;    /* sum of int rho |y - x_i|_inf^2 (L-inf runs) */
+    double energy_inf;    /* sum of int rho |y - x_i|_inf^2: L-inf runs with
+                             params.energy_inf set, NaN otherwise */
     double max_move;      /* largest move / sqrt(area of its cell) */
     double t_triangulate, t_cells, t_centroids, t_move; /* seconds */
     int repaired;         /* the triangulation was repaired by flips */
@@ -48,6 +49,12 @@ typedef struct cvt_params {
     cvt_centroid_path centroids;/* CVT_CENTROIDS_SERIAL */
     const char *cl_device;      /* NULL: CVT_CL_DEVICE or the first */
     int threads;                /* OpenCL compute units, 0 = all */
+    /* L-inf runs: also integrate the L-inf energy in every iteration
+     * (cvt_iter_info.energy_inf).  Off by default: Lloyd does not need it,
+     * and its diagonal splits of the fan triangles cost about as much again
+     * as the centroids themselves (serial path); cvt_lloyd_energy gives it
+     * for the final generators. */
+    int energy_inf;
     cvt_log_fn log;             /* one-line notes (fallbacks), may be NULL */
     void *log_ctx;
     /* called after every iteration; a nonzero return stops the run */
@@ -82,6 +89,13 @@ cvt_status cvt_lloyd_run(cvt_lloyd *L, int *done);
 /* Builds the triangulation and cells of the current generators (what
  * cvt_lloyd_run does at the end), e.g. to draw the initial state. */
 cvt_status cvt_lloyd_finish(cvt_lloyd *L);
+
+/* Energies of the current generators (after cvt_lloyd_run; otherwise it
+ * builds their triangulation and cells first, as cvt_lloyd_finish does):
+ * *e2 = sum of int rho |y - x_i|_2^2 and, in L-inf runs, *einf = sum of
+ * int rho |y - x_i|_inf^2 (NaN in L2 runs).  Either pointer may be NULL.
+ * The moments accessor then shows these. */
+cvt_status cvt_lloyd_energy(cvt_lloyd *L, double *e2, double *einf);
 
 /* Accessors: the generators (2n doubles), the triangulation and the cells of
  * the last step or finish, the moments of the last step, and which centroid

@@ -99,7 +99,8 @@ static const char *USAGE_RUN =
     "  --svg PIC               picture of the final cells, coloured by cell area\n"
     "                          relative to its target (h^2 at the generator, scaled)\n"
     "  --svg-initial PIC       picture of the initial cells\n"
-    "  --log LOG.csv           one row per iteration: energy, move, seconds per phase\n"
+    "  --log LOG.csv           one row per iteration: energy (and L-inf energy), move,\n"
+    "                          seconds per phase\n"
     "  --quiet                 no progress line and no summary\n";
 
 /* ---- argument helpers ---- */
@@ -495,8 +496,10 @@ static int on_progress(void *ctx, const cvt_iter_info *it)
     r->last_energy = it->energy, r->last_move = it->max_move, r->last_iter = it->iter;
     if (it->iter == 1) r->first_energy = it->energy;
     if (r->log) {
-        fprintf(r->log, "%d,%.17g,%.17g,%.6g,%.6f,%.6f,%.6f,%.6f,%d\n", it->iter, it->energy,
-                it->energy_inf, it->max_move, it->t_triangulate, it->t_cells, it->t_centroids,
+        char einf[40] = ""; /* empty in L2 runs */
+        if (!isnan(it->energy_inf)) snprintf(einf, sizeof einf, "%.17g", it->energy_inf);
+        fprintf(r->log, "%d,%.17g,%s,%.6g,%.6f,%.6f,%.6f,%.6f,%d\n", it->iter, it->energy,
+                einf, it->max_move, it->t_triangulate, it->t_cells, it->t_centroids,
                 it->t_move, it->repaired);
     }
     if (!r->quiet && (r->tty || now - r->last_print >= 1.0 || it->iter == r->iters)) {
@@ -672,6 +675,7 @@ static int cmd_run(int argc, char **argv)
     }
     p.progress = on_progress;
     p.progress_ctx = &rs;
+    p.energy_inf = logp != NULL; /* the log's energy_inf column */
     p.log = lib_log;
     cvt_lloyd *L;
     char why[4096];
@@ -715,6 +719,11 @@ static int cmd_run(int argc, char **argv)
                 "  energy %.9g (first %.9g)\n",
                 prog, n, done, p.norm == CVT_NORM_L2 ? "L2" : "Linf", cvt_lloyd_backend(L),
                 rs.last_energy, rs.first_energy);
+        if (p.norm == CVT_NORM_LINF) {
+            double e2, einf;
+            if (cvt_lloyd_energy(L, &e2, &einf) != CVT_OK) die(2, "%s", cvt_lloyd_error(L));
+            fprintf(stderr, "  final generators: energy %.9g, L-inf energy %.9g\n", e2, einf);
+        }
         if (cvt_density_is_uniform(rho))
             fprintf(stderr, "  E*N/|Omega|^2 = %.6f (hexagonal limit 2G = 0.160375)\n",
                     rs.last_energy * (double)n / (area * area) / rho_scale(rho));

@@ -11,12 +11,17 @@
  *   ~ rho^(-1/4) = h), so mass_i * h(x_i)^2 equalises, and the mass spread
  *   shrinks from the random start;
  * - determinism: the same seed gives identical generators;
+ * - the L-inf energy: off in the loop by default (NaN, and the generators do
+ *   not depend on it), and cvt_lloyd_energy of the final generators equals
+ *   what the next iteration measures with it on;
  * - no allocation after the first iteration (counting allocator). */
 #include "cvt_lloyd.h"
 #include "cvt_clip.h"
 #include "harness.h"
 
+#include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 static const double TWO_G = 5.0 / (18.0 * 1.7320508075688772935);
 
@@ -234,7 +239,8 @@ static void c_free(void *ctx, void *p) { (void)ctx; free(p); }
 
 static void test_no_allocation_in_loop(void)
 {
-    for (int norm = 0; norm < 2; norm++) {
+    /* L2; L-inf; L-inf with its energy in every iteration */
+    for (int norm = 0; norm < 3; norm++) {
         cvt_domain dom;
         cvt_domain_init(&dom, NULL);
         CHECK_OK(cvt_domain_box(&dom, 0, 0, 1, 1));
@@ -242,6 +248,7 @@ static void test_no_allocation_in_loop(void)
         cvt_allocator a = {c_alloc, c_realloc, c_free, &cnt};
         cvt_params p = cvt_params_default();
         p.norm = norm ? CVT_NORM_LINF : CVT_NORM_L2;
+        p.energy_inf = norm == 2;
         p.alloc = &a;
         cvt_density *rho;
         cvt_density_error de;
@@ -257,7 +264,8 @@ static void test_no_allocation_in_loop(void)
         long after_first = cnt.calls;
         for (int k = 0; k < 20; k++) CHECK_OK(cvt_lloyd_step(L, &it));
         CHECK_MSG(cnt.calls == after_first, "%s: %ld allocations in 20 iterations",
-                  norm ? "Linf" : "L2", cnt.calls - after_first);
+                  norm == 2 ? "Linf with its energy" : norm ? "Linf" : "L2",
+                  cnt.calls - after_first);
         cvt_lloyd_delete(L);
         cvt_density_delete(rho);
         free(xy);
@@ -289,6 +297,43 @@ static void test_deterministic(void)
     cvt_domain_free(&dom);
 }
 
+static void test_linf_energy(void)
+{
+    cvt_domain dom;
+    cvt_domain_init(&dom, NULL);
+    CHECK_OK(cvt_domain_box(&dom, 0, 0, 1, 1));
+    enum { N = 1500, K = 10 };
+    cvt_density *rho[2];
+    cvt_lloyd *L[2];
+    for (int r = 0; r < 2; r++) {
+        cvt_params p = cvt_params_default();
+        p.norm = CVT_NORM_LINF;
+        p.iters = K;
+        p.energy_inf = r; /* run 0: off, run 1: in every iteration */
+        L[r] = make(&p, &dom, &rho[r], "cross", CVT_FIELD_SIZE, N, 4);
+    }
+    cvt_iter_info it[2];
+    for (int k = 0; k < K; k++) {
+        CHECK_OK(cvt_lloyd_step(L[0], &it[0]));
+        CHECK_OK(cvt_lloyd_step(L[1], &it[1]));
+        CHECK(isnan(it[0].energy_inf));
+        CHECK(it[1].energy_inf > 0 && it[1].energy_inf <= it[1].energy);
+        CHECK(it[0].energy == it[1].energy);
+    }
+    CHECK(memcmp(cvt_lloyd_points(L[0], NULL), cvt_lloyd_points(L[1], NULL),
+                 2 * N * sizeof(double)) == 0);
+    double e2, einf;
+    CHECK_OK(cvt_lloyd_energy(L[0], &e2, &einf));
+    CHECK_OK(cvt_lloyd_step(L[1], &it[1]));
+    CHECK_MSG(e2 == it[1].energy && einf == it[1].energy_inf,
+              "energy %.17g vs %.17g, L-inf %.17g vs %.17g", e2, it[1].energy, einf,
+              it[1].energy_inf);
+    /* |v|_inf <= |v|_2 <= sqrt 2 |v|_inf */
+    CHECK(einf < e2 && e2 < 2 * einf);
+    for (int r = 0; r < 2; r++) cvt_lloyd_delete(L[r]), cvt_density_delete(rho[r]);
+    cvt_domain_free(&dom);
+}
+
 static void test_bad_input(void)
 {
     cvt_domain dom;
@@ -317,6 +362,7 @@ int main(void)
 {
     RUN(test_bad_input);
     RUN(test_deterministic);
+    RUN(test_linf_energy);
     RUN(test_no_allocation_in_loop);
     RUN(test_density_follows_size);
     RUN(test_hexagonal_constant);
