@@ -1143,7 +1143,7 @@ static cvt_status insert_all(cvt_dt *dt)
     to_caller_ids(dt);
     /* from now on ipts holds the positions this triangulation is valid for:
      * a rebuild takes vertices out at those positions */
-    if (dt->norm == CVT_NORM_L2) memcpy(dt->ipts, dt->xy, 2 * n * sizeof *dt->ipts);
+    memcpy(dt->ipts, dt->xy, 2 * n * sizeof *dt->ipts);
     dt->stats.n_tri = dt->n_tri;
     dt->stats.n_hull = dt->n_ghost;
     dt->stats.t_insert = cvt_now() - t0;
@@ -1229,6 +1229,8 @@ static int edge_bad(cvt_dt *dt, cvt_idx t, int i)
         return cvt_orient2d(P(dt, w[1]), P(dt, v[1]), P(dt, v[0]), &dt->stats.pred) < 0;
     }
     if (w[2] == inf) return 0;
+    /* L-inf: only the hull here; linf_flips settles the interior after */
+    if (dt->norm == CVT_NORM_LINF) return 0;
     cvt_idx d = w[back_index(dt, n, t)];
     return cvt_incircle_sos(P(dt, v[0]), P(dt, v[1]), P(dt, v[2]), P(dt, d), v[0],
                             v[1], v[2], d, &dt->stats.pred) > 0;
@@ -1657,7 +1659,12 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
  *   2. Lawson flips make the rest Delaunay at the new positions;
  *   3. the vertices taken out go back in by Bowyer-Watson insertion.
  * The result is the unique (perturbed) Delaunay triangulation, the same as a
- * fresh build.  Hull vertices are not taken out; a set that needs one (or
+ * fresh build.  In L-inf, step 2 flips only the hull convex, and after step
+ * 3 the in-square flips and the global pass of a build (linf_flips) run on
+ * the whole: the same guarantees as a build, but not the same triangles
+ * (the L-inf triangulation depends on the order of work when squares tie or
+ * flips cycle; it still depends on nothing else, so runs are repeatable).
+ * Hull vertices are not taken out; a set that needs one (or
  * many vertices) is re-inserted whole. */
 
 /* Index of v in triangle t (v known to be a vertex of t). */
@@ -1842,10 +1849,11 @@ cvt_status cvt_dt_rebuild(cvt_dt *dt, const double *xy)
     dt->ids = NULL;
     size_t dups = dt->stats.n_duplicates;
     reset_stats(dt, n);
-    if (dt->norm == CVT_NORM_L2 && dups == 0) {
+    if (dups == 0) {
         double t0 = cvt_now();
         int done = 0;
         CVT_TRY(repair_moved(dt, &done));
+        if (done && dt->norm == CVT_NORM_LINF) CVT_TRY(linf_flips(dt));
         dt->stats.t_repair = cvt_now() - t0;
         if (done) {
             memcpy(dt->ipts, xy, 2 * n * sizeof *dt->ipts);

@@ -102,12 +102,15 @@ cvt_status cvt_dt_build(cvt_dt *dt, const double *xy, size_t n);
 
 /* Triangulates new positions of the same n points (xy may be the same array,
  * updated in place; the structure keeps a copy of the positions it was made
- * for).  Allocates nothing once the structure has grown.  In L2 it repairs
- * the previous triangulation by edge flips, after taking out (and finally
+ * for).  Allocates nothing once the structure has grown.  It repairs the
+ * previous triangulation by edge flips, after taking out (and finally
  * putting back) one vertex of each triangle that turned over; when that
  * would need a hull vertex or many vertices, it re-inserts all points in the
- * previous order.  The result is the same triangulation a fresh build gives
- * (same triangles, maybe numbered differently). */
+ * previous order.  In L2 the result is the same triangulation a fresh build
+ * gives (same triangles, maybe numbered differently).  In L-inf it has the
+ * guarantees of a build (a valid triangulation, in-square flips and the
+ * global pass), not necessarily its triangles where squares tie; the same
+ * sequence of builds and rebuilds always gives the same result. */
 cvt_status cvt_dt_rebuild(cvt_dt *dt, const double *xy);
 
 /* Whole-structure check (CVT_CHECK_FULL level): symmetric adjacency,

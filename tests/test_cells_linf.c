@@ -21,6 +21,7 @@
 #include "harness.h"
 
 #include <stdlib.h>
+#include <string.h>
 
 /* From cvt_cells_linf.c and cvt_pred_linf.c, until a header carries them. */
 int cvt_cells_linf_dominates(const double *a, const double *b, const double *y);
@@ -165,20 +166,21 @@ static void test_grid(void)
 
 /* Brute-force empty-square check of every finite triangle; returns the
  * number of failures and prints the first. */
-static size_t empty_squares(const char *name, const double *xy, size_t n)
+/* Finite triangles of dt (made for xy) that hold a point strictly inside
+ * their circumsquare, by brute force; the first one is printed. */
+static size_t holding_triangles(const cvt_dt *dtp, const char *name, const double *xy,
+                                size_t n)
 {
-    cvt_dt dt;
-    cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
-    cvt_status s = cvt_dt_build(&dt, xy, n);
-    CHECK_MSG(s == CVT_OK, "%s: %s", name, cvt_status_str(s));
+    const cvt_dt *d = dtp;
+    cvt_status s = CVT_OK;
     size_t bad = 0;
     /* hull vertices: triangles touching the hull may be fillers of the
      * pockets the L-inf Delaunay graph leaves there, so they are skipped */
     char *hull = calloc(n + 1, 1);
-    for (size_t g = dt.n_tri; s == CVT_OK && g < dt.n_tri + dt.n_ghost; g++)
-        hull[dt.tri_v[3 * g]] = hull[dt.tri_v[3 * g + 1]] = 1;
-    for (size_t t = 0; s == CVT_OK && t < dt.n_tri; t++) {
-        const cvt_idx *v = dt.tri_v + 3 * t;
+    for (size_t g = d->n_tri; s == CVT_OK && g < d->n_tri + d->n_ghost; g++)
+        hull[d->tri_v[3 * g]] = hull[d->tri_v[3 * g + 1]] = 1;
+    for (size_t t = 0; s == CVT_OK && t < d->n_tri; t++) {
+        const cvt_idx *v = d->tri_v + 3 * t;
         if (hull[v[0]] || hull[v[1]] || hull[v[2]]) continue;
         const double *a = xy + 2 * (size_t)v[0], *b = xy + 2 * (size_t)v[1],
                      *p = xy + 2 * (size_t)v[2];
@@ -192,7 +194,7 @@ static size_t empty_squares(const char *name, const double *xy, size_t n)
             ly = 0.5 * (fmax(fmax(a[1], b[1]), p[1]) - fmin(fmin(a[1], b[1]), p[1]));
         }
         for (size_t i = 0; i < n; i++) {
-            if (i == v[0] || i == v[1] || i == v[2] || dt.dup_of[i] != i) continue;
+            if (i == v[0] || i == v[1] || i == v[2] || d->dup_of[i] != i) continue;
             double tol = 1e-12 * (h + 1);
             if (fabs(xy[2 * i] - cx) < lx - tol && fabs(xy[2 * i + 1] - cy) < ly - tol) {
                 if (bad++ == 0)
@@ -205,6 +207,16 @@ static size_t empty_squares(const char *name, const double *xy, size_t n)
         }
     }
     free(hull);
+    return bad;
+}
+
+static size_t empty_squares(const char *name, const double *xy, size_t n)
+{
+    cvt_dt dt;
+    cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
+    cvt_status s = cvt_dt_build(&dt, xy, n);
+    CHECK_MSG(s == CVT_OK, "%s: %s", name, cvt_status_str(s));
+    size_t bad = s == CVT_OK ? holding_triangles(&dt, name, xy, n) : 0;
     cvt_dt_free(&dt);
     return bad;
 }
@@ -362,11 +374,68 @@ static void test_dt_empty_square(void)
               worst);
 }
 
+/* Rebuilds after moves (what every L-inf Lloyd iteration does): the
+ * repaired triangulation is valid (cvt_dt_check) and as empty-square as a
+ * build, on every fixture, most rounds are done by flips rather than a
+ * re-insertion, and two structures given the same sequence agree triangle
+ * for triangle.  Moves: every point by up to 2% of the mean spacing, or
+ * (tie-heavy fixtures stay tie-heavy) a third of them by a whole step. */
+static void test_dt_rebuild_empty_square(void)
+{
+    fixture f[MAX_FIXTURES];
+    size_t nf = make_fixtures(f);
+    size_t total = 0, rounds = 0, by_flips = 0;
+    for (size_t k = 0; k < nf; k++) {
+        size_t n = f[k].n;
+        double lo = f[k].xy[0], hi = f[k].xy[0];
+        for (size_t i = 0; i < 2 * n; i++) lo = fmin(lo, f[k].xy[i]), hi = fmax(hi, f[k].xy[i]);
+        double spacing = (hi - lo) / sqrt((double)n);
+        int integer = f[k].xy[0] == floor(f[k].xy[0]) && f[k].xy[1] == floor(f[k].xy[1]) &&
+                      hi - lo >= 5;
+        cvt_dt dt[2];
+        for (int r = 0; r < 2; r++) {
+            cvt_dt_init(&dt[r], CVT_NORM_LINF, NULL);
+            CHECK_OK(cvt_dt_build(&dt[r], f[k].xy, n));
+        }
+        cvt_rng rng;
+        cvt_rng_seed(&rng, 17 + k);
+        for (int round = 0; round < 4; round++) {
+            for (size_t i = 0; i < n; i++) {
+                if (integer) {
+                    if (cvt_rng_next(&rng) % 3 == 0)
+                        f[k].xy[2 * i + (cvt_rng_next(&rng) & 1)] += 1.0;
+                } else {
+                    f[k].xy[2 * i] += 0.02 * spacing * (cvt_rng_uniform(&rng) - 0.5);
+                    f[k].xy[2 * i + 1] += 0.02 * spacing * (cvt_rng_uniform(&rng) - 0.5);
+                }
+            }
+            for (int r = 0; r < 2; r++) CHECK_OK(cvt_dt_rebuild(&dt[r], f[k].xy));
+            char why[256];
+            cvt_status s = cvt_dt_check(&dt[0], why, sizeof why);
+            CHECK_MSG(s == CVT_OK, "%s round %d: %s", f[k].name, round, why);
+            CHECK_MSG(dt[0].n_tri == dt[1].n_tri &&
+                          memcmp(dt[0].tri_v, dt[1].tri_v,
+                                 3 * (dt[0].n_tri + dt[0].n_ghost) * sizeof(cvt_idx)) == 0,
+                      "%s round %d: the same rebuilds differ", f[k].name, round);
+            total += holding_triangles(&dt[0], f[k].name, f[k].xy, n);
+            rounds++;
+            by_flips += dt[0].stats.repaired != 0;
+        }
+        for (int r = 0; r < 2; r++) cvt_dt_free(&dt[r]);
+        free(f[k].xy);
+    }
+    fprintf(stderr, "  %zu rebuilds, %zu by flips; %zu triangles hold a point\n", rounds,
+            by_flips, total);
+    CHECK_MSG(total == 0, "rebuilt L-inf triangulations: %zu triangles hold a point", total);
+    CHECK_MSG(2 * by_flips > rounds, "only %zu of %zu rebuilds by flips", by_flips, rounds);
+}
+
 int main(void)
 {
     RUN(test_bisector);
     RUN(test_grid);
     RUN(test_dt_local_delaunay);
     RUN(test_dt_empty_square);
+    RUN(test_dt_rebuild_empty_square);
     return harness_summary("test_cells_linf");
 }
