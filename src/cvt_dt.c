@@ -187,7 +187,7 @@ static uint32_t hilbert_key(const uint16_t *tab, uint32_t x, uint32_t y, int lev
     return d;
 }
 
-/* Round of a point in the L2 insertion order, 0..3, from a hash of its
+/* Round of a point in the insertion order, 0..3, from a hash of its
  * coordinates: 3 for 7/8 of the points, 2 for 7/64, and so on.  A hash of
  * the position rather than of the index puts equal points in the same round
  * (-0.0 + 0.0 is +0.0), so that duplicates still meet in index order. */
@@ -208,22 +208,23 @@ static uint32_t brio_round(double x, double y)
 /* Sorts the points along a Hilbert curve over their bounding box, on a grid
  * just fine enough to separate them (2^L cells a side, 4^L > 16 n): keys
  * (hilbert << 32 | index) radix-sorted on the upper half, stable, so equal
- * keys stay in index order and the order is deterministic.  In L2 the
- * points go in rounds (brio_round; a biased randomized insertion order,
+ * keys stay in index order and the order is deterministic.  The points go
+ * in rounds (brio_round; a biased randomized insertion order,
  * Amenta, Choi and Rote 2003), each along the curve: the round is the key's
  * top part.  Every round after the first lands on a triangulation that
  * already spans the whole set coarsely, so a point's cavity is that of a
  * random insertion (about 4 triangles); a single pass along the curve
  * instead inserts at the edge of the filled part, where long triangles
  * reach across the empty rest, and cavities are half as large again.  The
- * L-inf triangulation depends on the insertion order (it is not unique), so
- * it keeps the single pass.  The keys live in the triangle arrays, which
- * are empty until insertion starts. */
+ * L-inf triangulation is not unique and depends on the insertion order,
+ * which is a function of the coordinates alone, so it stays deterministic.
+ * The keys live in the triangle arrays, which are empty until insertion
+ * starts. */
 static void hilbert_sort(cvt_dt *dt, size_t n, double x0, double y0, double x1,
                          double y1)
 {
     uint64_t *k = (uint64_t *)(void *)dt->tri_adj, *t = k + n;
-    int rb = dt->norm == CVT_NORM_L2 ? 2 : 0; /* bits of the round */
+    const int rb = 2; /* bits of the round */
     int levels = 4;
     while (2 * levels + rb < 32 && ((size_t)1 << (2 * levels)) < 16 * n) levels++;
     double w = x1 - x0, h = y1 - y0, s = w > h ? w : h;
@@ -242,14 +243,12 @@ static void hilbert_sort(cvt_dt *dt, size_t n, double x0, double y0, double x1,
         uint32_t ix = fx >= cells ? (uint32_t)cells : (uint32_t)fx;
         uint32_t iy = fy >= cells ? (uint32_t)cells : (uint32_t)fy;
         uint32_t key = hilbert_key(tab, ix << pad, iy << pad, l4) >> (2 * pad);
-        if (rb) {
-            uint32_t r = brio_round(x, y);
-            key |= r << (2 * levels);
-            fine += r == 3;
-        }
+        uint32_t r = brio_round(x, y);
+        key |= r << (2 * levels);
+        fine += r == 3;
         k[i] = ((uint64_t)key << 32) | (uint64_t)i;
     }
-    dt->last_round = rb ? n - fine : 0;
+    dt->last_round = n - fine;
     /* LSD radix sort on the upper half, in as few passes of at most 13
      * bits as the key length allows; the last pass writes the order */
     enum { BITS = 13, B = 1 << BITS };
@@ -1076,7 +1075,7 @@ static cvt_status insert_all(cvt_dt *dt)
     CVT_TRY(reserve_bnd(dt, 256));
     cvt_idx hint = 0;
     uint32_t rnd = 0x2545f491u;
-    /* The last round of an L2 order (most of the points) makes its
+    /* The last round of the order (most of the points) makes its
      * triangles in fresh slots, one after the other, rather than in the
      * slots of the earlier rounds' triangles it replaces, which lie
      * anywhere: the triangles of the result then lie in the order of the
@@ -1128,10 +1127,9 @@ cvt_status cvt_dt_build(cvt_dt *dt, const double *xy, size_t n)
     dt->cur = xy;
     dt->ids = NULL;
     reset_stats(dt, n);
-    /* 2n - 2 and the spare; in L2 also room for the slots of the rounds
-     * before the last (2 a point, and about 1/8 of the points; see
-     * insert_all) */
-    size_t extra = dt->norm == CVT_NORM_L2 ? n / 4 + n / 32 + 64 : 0;
+    /* 2n - 2 and the spare, and room for the slots of the rounds before
+     * the last (2 a point, and about 1/8 of the points; see insert_all) */
+    size_t extra = n / 4 + n / 32 + 64;
     CVT_TRY(reserve_tri(dt, 2 * n - 1 + extra, 1));
     double t0 = cvt_now();
     hilbert_sort(dt, n, box[0], box[1], box[2], box[3]);
