@@ -3,7 +3,7 @@
  *
  * Insertion of point p:
  *   1. locate: a visibility walk from the last triangle made (points arrive
- *      in Hilbert order, so it is a few steps away; in an L2 build the walk
+ *      in Hilbert order, so it is a few steps away; in a build the walk
  *      starts from the triangle of the last fan that faces the point, see
  *      turn_to, and mostly ends there).  The edge tested first
  *      rotates pseudo-randomly, which makes the walk terminate on any
@@ -371,7 +371,7 @@ static inline int conflict(cvt_dt *dt, cvt_idx t, cvt_idx ip)
 /* ------------------------------------------------------------------ */
 /* point location */
 
-/* Start of the walk in an L2 build: t is a triangle of the fan of the point
+/* Start of the walk in a build: t is a triangle of the fan of the point
  * c inserted last, c at local 2 (every triangle around c is then one of the
  * fan).  Turns around c to the triangle whose angle at c holds the
  * direction to p, with plain floating-point signs: only the starting point
@@ -713,17 +713,21 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
     int zero = -1;
     cvt_idx start = *hint, t0 = CVT_NONE;
     const double *p = P(dt, ip);
-    if (dt->norm == CVT_NORM_L2 && dt->cur == dt->ipts) {
+    if (dt->cur == dt->ipts) {
         int inside;
         start = turn_to(dt, start, p, &inside);
         if (inside) {
-            /* only the third edge is left to test */
+            /* only the third edge is left to test; p is strictly inside
+             * the other two, so only it can hold p (see on_edge below) */
             const cvt_idx *v = dt->tri_v + 3 * (size_t)start;
             dt->stats.walk_steps++;
-            if (cvt_orient2d(P(dt, v[0]), P(dt, v[1]), p, &dt->stats.pred) >= 0)
+            int o = cvt_orient2d(P(dt, v[0]), P(dt, v[1]), p, &dt->stats.pred);
+            if (o >= 0) {
                 t0 = start;
-            else
+                zero = (o == 0) << 2;
+            } else {
                 start = dt->tri_adj[3 * (size_t)start + 2];
+            }
         }
     }
     if (t0 == CVT_NONE) t0 = locate(dt, start, ip, rnd, &zero);
