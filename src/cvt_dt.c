@@ -618,23 +618,30 @@ static cvt_status reserve_bnd(cvt_dt *dt, size_t m)
     return cvt_grow(dt->alloc, (void **)&dt->bnd, &dt->cap_bnd, 8 * m + 64, sizeof(cvt_idx));
 }
 
-/* The search over neighbours of insert_point for L2, written out: the
+/* The search over neighbours of insert_point, written out: the
  * structure's pointers and counters in locals (stores into the triangle
  * arrays would otherwise make the compiler reload them at every step), the
  * three edges of a triangle unrolled, and room on the stacks checked once a
  * triangle.  st[0..*k) holds the located triangle(s), marked; on return
- * st[0..*k) is the cavity and bnd[0..*m) its boundary. */
+ * st[0..*k) is the cavity and bnd[0..*m) its boundary, in the order
+ * cavity_boundary gives (cavity in order, edges 0..2). */
 #if defined(__GNUC__) || defined(__clang__)
 #define ALWAYS_INLINE inline __attribute__((always_inline))
+#define FLATTEN __attribute__((flatten))
 #else
 #define ALWAYS_INLINE inline
+#define FLATTEN
 #endif
 
-/* nan_inf: the points are the insertion copy, where a ghost fails the
- * filter (NaN, see conflict) and needs no test of its own; a constant, so
- * that each case gets its own copy. */
-static ALWAYS_INLINE cvt_status cavity_l2_(cvt_dt *dt, cvt_idx ip, size_t *pk,
-                                           size_t *pm, const int nan_inf)
+/* linf: the in-square test, else incircle.  nan_inf (L2 only): the points
+ * are the insertion copy, where a ghost fails the filter (NaN, see
+ * conflict) and needs no test of its own; in L-inf ghosts are told apart by
+ * index (see conflict_linf).  Both constants, so that each case gets its
+ * own copy.  A test the filter leaves open goes to conflict_slow (L2) or
+ * conflict_linf, which count their own predicate calls. */
+static ALWAYS_INLINE cvt_status cavity_search_(cvt_dt *dt, cvt_idx ip, size_t *pk,
+                                               size_t *pm, const int nan_inf,
+                                               const int linf)
 {
     cvt_idx *tv = dt->tri_v;
     const cvt_idx *ta = dt->tri_adj;
@@ -644,7 +651,7 @@ static ALWAYS_INLINE cvt_status cavity_l2_(cvt_dt *dt, cvt_idx ip, size_t *pk,
     cvt_idx *st = dt->stack;
     bedge *bnd = (bedge *)(void *)dt->bnd;
     size_t k = *pk, m = 0, k0 = k;
-    uint64_t n_slow = 0; /* tests the filter left to conflict_slow */
+    uint64_t n_slow = 0; /* tests the filter left to the slow path */
     for (size_t top = 0; top < k; top++) {
         if (k + 4 >= dt->cap_stack) {
             CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
@@ -666,12 +673,16 @@ static ALWAYS_INLINE cvt_status cavity_l2_(cvt_dt *dt, cvt_idx ip, size_t *pk,
         cvt_idx w0 = w[0];                                                            \
         if (w0 & MARK) break;                                                         \
         int s = 0;                                                                    \
-        if (nan_inf || (w0 != inf && w[1] != inf && w[2] != inf))                     \
-            s = cvt_incircle_filter(cur + 2 * (size_t)w0, cur + 2 * (size_t)w[1],     \
-                                    cur + 2 * (size_t)w[2], p);                       \
+        if ((nan_inf && !linf) || (w0 != inf && w[1] != inf && w[2] != inf)) {        \
+            const double *pa = cur + 2 * (size_t)w0, *pb = cur + 2 * (size_t)w[1],    \
+                         *pc = cur + 2 * (size_t)w[2];                                \
+            s = linf ? cvt_insquare_filter(pa, pb, pc, p)                             \
+                     : cvt_incircle_filter(pa, pb, pc, p);                            \
+        }                                                                             \
         if (CVT_PRED_UNLIKELY(s == 0)) {                                              \
             n_slow++;                                                                 \
-            s = conflict_slow(dt, nb, ip) ? 1 : -1;                                   \
+            int slow = linf ? conflict_linf(dt, nb, ip) : conflict_slow(dt, nb, ip);  \
+            s = slow ? 1 : -1;                                                        \
         }                                                                             \
         /* both outcomes written, one kept: the answer is a coin toss for   \
          * the branch predictor */                                                    \
@@ -691,9 +702,11 @@ static ALWAYS_INLINE cvt_status cavity_l2_(cvt_dt *dt, cvt_idx ip, size_t *pk,
         CAVITY_EDGE(2, v0, v1);
 #undef CAVITY_EDGE
     }
-    /* every test pushed a triangle or recorded an edge; conflict_slow
-     * counts its own */
-    dt->stats.pred.incircle += (k - k0) + m - n_slow;
+    /* every test pushed a triangle or recorded an edge */
+    if (linf)
+        dt->stats.pred.insquare += (k - k0) + m - n_slow;
+    else
+        dt->stats.pred.incircle += (k - k0) + m - n_slow;
     *pk = k;
     *pm = m;
     return CVT_OK;
@@ -701,8 +714,15 @@ static ALWAYS_INLINE cvt_status cavity_l2_(cvt_dt *dt, cvt_idx ip, size_t *pk,
 
 static cvt_status cavity_l2(cvt_dt *dt, cvt_idx ip, size_t *pk, size_t *pm)
 {
-    if (dt->cur == dt->ipts) return cavity_l2_(dt, ip, pk, pm, 1);
-    return cavity_l2_(dt, ip, pk, pm, 0);
+    if (dt->cur == dt->ipts) return cavity_search_(dt, ip, pk, pm, 1, 0);
+    return cavity_search_(dt, ip, pk, pm, 0, 0);
+}
+
+/* flattened: the in-square filter is too large for the compiler to inline
+ * on its own, and a call a test costs a fifth of the search */
+static FLATTEN cvt_status cavity_linf(cvt_dt *dt, cvt_idx ip, size_t *pk, size_t *pm)
+{
+    return cavity_search_(dt, ip, pk, pm, 0, 1);
 }
 
 /* Inserts point ip.  *hint: a triangle to start the walk from; receives one
@@ -771,38 +791,12 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
     }
     /* search over neighbours; the cavity list doubles as the work list, and
      * the boundary is recorded as it is met */
-    if (dt->norm == CVT_NORM_L2) {
+    if (dt->norm == CVT_NORM_L2)
         CVT_TRY(cavity_l2(dt, ip, &k, &m));
-        st = dt->stack;
-        bnd = (bedge *)(void *)dt->bnd;
-    }
-    for (size_t top = dt->norm == CVT_NORM_L2 ? k : 0; top < k; top++) {
-        cvt_idx t = st[top];
-        const cvt_idx *adj = dt->tri_adj + 3 * (size_t)t;
-        for (int i = 0; i < 3; i++) {
-            cvt_idx nb = adj[i];
-            if (marked(dt, nb)) continue;
-            if (conflict(dt, nb, ip)) {
-                set_mark(dt, nb);
-                if (k + 4 >= dt->cap_stack) {
-                    CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
-                    st = dt->stack;
-                }
-                st[k++] = nb;
-                continue;
-            }
-            if (4 * (m + 1) > dt->cap_bnd) {
-                CVT_TRY(reserve_bnd(dt, 2 * m + 16));
-                bnd = (bedge *)(void *)dt->bnd;
-            }
-            const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
-            bnd[m].u = v[NXT(i)] & ~MARK;
-            bnd[m].v = v[PRV(i)] & ~MARK;
-            bnd[m].outer = nb;
-            bnd[m].oe = (cvt_idx)back_index(dt, nb, t);
-            m++;
-        }
-    }
+    else
+        CVT_TRY(cavity_linf(dt, ip, &k, &m));
+    st = dt->stack;
+    bnd = (bedge *)(void *)dt->bnd;
     if (dt->norm == CVT_NORM_LINF) {
         CVT_TRY(reserve_bnd(dt, 3 * k + 4));
         bnd = (bedge *)(void *)dt->bnd;
