@@ -15,7 +15,10 @@
  * allocator, plus 16 bytes a point for the caller's coordinates), and the
  * speed of qhull ("d Qt Qbb Qc Qz", construction only, freeing excluded) on
  * the same points as a ratio, and for uniform points the L-infinity build
- * (cvt_insquare, the same code path) as a time ratio to the L2 one.  qhull runs up to 1e6 points, once at 1e6.
+ * (cvt_insquare, the same code path) as a time ratio to the L2 one, checked
+ * with cvt_dt_check up to 1e6, and the work per point of both builds (walk
+ * steps, predicate calls, L-inf cavity shrinks and flips).  qhull runs up to
+ * 1e6 points, once at 1e6.
  * BENCH_QUICK=1: small sizes only, a smoke test.  Prints a markdown section.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -237,10 +240,25 @@ static double time_qhull(const double *xy, size_t n)
 
 typedef struct row {
     double build, sort_share, rebuild, bytes, qhull, linf, reinserted;
+    /* per point, first build: walk steps, orient2d, conflict tests
+     * (incircle or in-square), cavity shrinks and flips; [0] L2, [1] L-inf */
+    double walk[2], orient[2], tests[2], shrinks[2], flips[2];
     size_t calls;
     int rep, rounds;
     int ok;
 } row;
+
+/* The work counts of a build, per point, into out's column `linf`. */
+static void counts_of(const cvt_dt *dt, size_t n, int linf, row *out)
+{
+    const cvt_dt_stats *st = &dt->stats;
+    double d = (double)n;
+    out->walk[linf] = (double)st->walk_steps / d;
+    out->orient[linf] = (double)st->pred.orient / d;
+    out->tests[linf] = (double)(linf ? st->pred.insquare : st->pred.incircle) / d;
+    out->shrinks[linf] = (double)st->cavity_shrinks / d;
+    out->flips[linf] = (double)st->flips / d;
+}
 
 static int bench_set(set_kind kind, size_t n, int do_rebuild, int qhull_runs,
                      uint64_t seed, row *out)
@@ -270,6 +288,7 @@ static int bench_set(set_kind kind, size_t n, int do_rebuild, int qhull_runs,
         }
         /* t_sort and t_insert are wall-clock: their ratio is what counts */
         share[k] = dt.stats.t_sort / (dt.stats.t_sort + dt.stats.t_insert);
+        if (k == 0) counts_of(&dt, n, 0, out);
         if (k == 0 && n <= 1000000) {
             char why[200];
             if (cvt_dt_check(&dt, why, sizeof why) != CVT_OK) {
@@ -324,12 +343,21 @@ static int bench_set(set_kind kind, size_t n, int do_rebuild, int qhull_runs,
             double t0 = cpu_now();
             cvt_status st = cvt_dt_build(&dt, s.xy, n);
             tl[k] = cpu_now() - t0;
-            cvt_dt_free(&dt);
             if (st != CVT_OK) {
                 fprintf(stderr, "bench_dt: L-inf n=%zu: build: %s\n", n, cvt_status_str(st));
+                cvt_dt_free(&dt);
                 out->ok = 0;
                 break;
             }
+            if (k == 0) {
+                counts_of(&dt, n, 1, out);
+                char why[200];
+                if (n <= 1000000 && cvt_dt_check(&dt, why, sizeof why) != CVT_OK) {
+                    fprintf(stderr, "bench_dt: L-inf n=%zu: check: %s\n", n, why);
+                    out->ok = 0;
+                }
+            }
+            cvt_dt_free(&dt);
         }
         if (out->ok) out->linf = (double)n / median(tl, runs);
     }
@@ -430,6 +458,20 @@ int main(void)
         printf("| %s | %.0e | %s | %.0f%% | %s | %s | %s | %.1f | %zu | %s | %s | %s | %s |\n",
                set_name[jobs[j].kind], (double)nrun[j], b, 100 * r->sort_share, rb, fl, out,
                r->bytes, r->calls, qh, ratio, li, lr);
+    }
+
+    printf("\nWork per point of a first build on the uniform sets, L2 / L-inf: walk "
+           "steps, orient2d tests, conflict tests (incircle / in-square, the L-inf ones "
+           "including the flips after insertion), cavity shrinks and in-square flips "
+           "(L-inf only).\n\n");
+    printf("| N | walk | orient2d | conflict tests | shrinks | flips |\n");
+    printf("|---:|---:|---:|---:|---:|---:|\n");
+    for (size_t j = 0; j < njobs; j++) {
+        const row *r = &rows[j];
+        if (jobs[j].kind != SET_UNIFORM || r->linf <= 0) continue;
+        printf("| %.0e | %.2f / %.2f | %.2f / %.2f | %.2f / %.2f | %.4f | %.4f |\n",
+               (double)nrun[j], r->walk[0], r->walk[1], r->orient[0], r->orient[1],
+               r->tests[0], r->tests[1], r->shrinks[1], r->flips[1]);
     }
 
     /* the targets, against the rows at 1e6 (or the largest quick size) */
