@@ -2,8 +2,8 @@
  * L-infinity norm.  One code path; the norm only selects the conflict
  * predicate (incircle or in-square, see cvt_pred.h).
  *
- * Points are inserted in Hilbert order (in L2, in rounds of growing size,
- * each in Hilbert order); each point is located by a visibility walk from
+ * Points are inserted in rounds of growing size, each in Hilbert order;
+ * each point is located by a visibility walk from
  * the triangles made last, its conflict cavity is found by a search over
  * neighbours, and the cavity is replaced by the fan of the new point.
  * The outside of the convex hull is closed by ghost triangles that share one
