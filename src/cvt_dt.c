@@ -3,7 +3,7 @@
  *
  * Insertion of point p:
  *   1. locate: a visibility walk from the last triangle made (points arrive
- *      in Hilbert order, so it is a few steps away; in an L2 build the walk
+ *      in Hilbert order, so it is a few steps away; in a build the walk
  *      starts from the triangle of the last fan that faces the point, see
  *      turn_to, and mostly ends there).  The edge tested first
  *      rotates pseudo-randomly, which makes the walk terminate on any
@@ -187,7 +187,7 @@ static uint32_t hilbert_key(const uint16_t *tab, uint32_t x, uint32_t y, int lev
     return d;
 }
 
-/* Round of a point in the L2 insertion order, 0..3, from a hash of its
+/* Round of a point in the insertion order, 0..3, from a hash of its
  * coordinates: 3 for 7/8 of the points, 2 for 7/64, and so on.  A hash of
  * the position rather than of the index puts equal points in the same round
  * (-0.0 + 0.0 is +0.0), so that duplicates still meet in index order. */
@@ -208,22 +208,23 @@ static uint32_t brio_round(double x, double y)
 /* Sorts the points along a Hilbert curve over their bounding box, on a grid
  * just fine enough to separate them (2^L cells a side, 4^L > 16 n): keys
  * (hilbert << 32 | index) radix-sorted on the upper half, stable, so equal
- * keys stay in index order and the order is deterministic.  In L2 the
- * points go in rounds (brio_round; a biased randomized insertion order,
+ * keys stay in index order and the order is deterministic.  The points go
+ * in rounds (brio_round; a biased randomized insertion order,
  * Amenta, Choi and Rote 2003), each along the curve: the round is the key's
  * top part.  Every round after the first lands on a triangulation that
  * already spans the whole set coarsely, so a point's cavity is that of a
  * random insertion (about 4 triangles); a single pass along the curve
  * instead inserts at the edge of the filled part, where long triangles
  * reach across the empty rest, and cavities are half as large again.  The
- * L-inf triangulation depends on the insertion order (it is not unique), so
- * it keeps the single pass.  The keys live in the triangle arrays, which
- * are empty until insertion starts. */
+ * L-inf triangulation is not unique and depends on the insertion order,
+ * which is a function of the coordinates alone, so it stays deterministic.
+ * The keys live in the triangle arrays, which are empty until insertion
+ * starts. */
 static void hilbert_sort(cvt_dt *dt, size_t n, double x0, double y0, double x1,
                          double y1)
 {
     uint64_t *k = (uint64_t *)(void *)dt->tri_adj, *t = k + n;
-    int rb = dt->norm == CVT_NORM_L2 ? 2 : 0; /* bits of the round */
+    const int rb = 2; /* bits of the round */
     int levels = 4;
     while (2 * levels + rb < 32 && ((size_t)1 << (2 * levels)) < 16 * n) levels++;
     double w = x1 - x0, h = y1 - y0, s = w > h ? w : h;
@@ -242,14 +243,12 @@ static void hilbert_sort(cvt_dt *dt, size_t n, double x0, double y0, double x1,
         uint32_t ix = fx >= cells ? (uint32_t)cells : (uint32_t)fx;
         uint32_t iy = fy >= cells ? (uint32_t)cells : (uint32_t)fy;
         uint32_t key = hilbert_key(tab, ix << pad, iy << pad, l4) >> (2 * pad);
-        if (rb) {
-            uint32_t r = brio_round(x, y);
-            key |= r << (2 * levels);
-            fine += r == 3;
-        }
+        uint32_t r = brio_round(x, y);
+        key |= r << (2 * levels);
+        fine += r == 3;
         k[i] = ((uint64_t)key << 32) | (uint64_t)i;
     }
-    dt->last_round = rb ? n - fine : 0;
+    dt->last_round = n - fine;
     /* LSD radix sort on the upper half, in as few passes of at most 13
      * bits as the key length allows; the last pass writes the order */
     enum { BITS = 13, B = 1 << BITS };
@@ -375,7 +374,7 @@ static inline int conflict(cvt_dt *dt, cvt_idx t, cvt_idx ip)
 /* ------------------------------------------------------------------ */
 /* point location */
 
-/* Start of the walk in an L2 build: t is a triangle of the fan of the point
+/* Start of the walk in a build: t is a triangle of the fan of the point
  * c inserted last, c at local 2 (every triangle around c is then one of the
  * fan).  Turns around c to the triangle whose angle at c holds the
  * direction to p, with plain floating-point signs: only the starting point
@@ -659,23 +658,30 @@ static cvt_status reserve_bnd(cvt_dt *dt, size_t m)
     return cvt_grow(dt->alloc, (void **)&dt->bnd, &dt->cap_bnd, 8 * m + 64, sizeof(cvt_idx));
 }
 
-/* The search over neighbours of insert_point for L2, written out: the
+/* The search over neighbours of insert_point, written out: the
  * structure's pointers and counters in locals (stores into the triangle
  * arrays would otherwise make the compiler reload them at every step), the
  * three edges of a triangle unrolled, and room on the stacks checked once a
  * triangle.  st[0..*k) holds the located triangle(s), marked; on return
- * st[0..*k) is the cavity and bnd[0..*m) its boundary. */
+ * st[0..*k) is the cavity and bnd[0..*m) its boundary, in the order
+ * cavity_boundary gives (cavity in order, edges 0..2). */
 #if defined(__GNUC__) || defined(__clang__)
 #define ALWAYS_INLINE inline __attribute__((always_inline))
+#define FLATTEN __attribute__((flatten))
 #else
 #define ALWAYS_INLINE inline
+#define FLATTEN
 #endif
 
-/* nan_inf: the points are the insertion copy, where a ghost fails the
- * filter (NaN, see conflict) and needs no test of its own; a constant, so
- * that each case gets its own copy. */
-static ALWAYS_INLINE cvt_status cavity_l2_(cvt_dt *dt, cvt_idx ip, size_t *pk,
-                                           size_t *pm, const int nan_inf)
+/* linf: the in-square test, else incircle.  nan_inf (L2 only): the points
+ * are the insertion copy, where a ghost fails the filter (NaN, see
+ * conflict) and needs no test of its own; in L-inf ghosts are told apart by
+ * index (see conflict_linf).  Both constants, so that each case gets its
+ * own copy.  A test the filter leaves open goes to conflict_slow (L2) or
+ * conflict_linf, which count their own predicate calls. */
+static ALWAYS_INLINE cvt_status cavity_search_(cvt_dt *dt, cvt_idx ip, size_t *pk,
+                                               size_t *pm, const int nan_inf,
+                                               const int linf)
 {
     cvt_idx *tv = dt->tri_v;
     const cvt_idx *ta = dt->tri_adj;
@@ -685,7 +691,7 @@ static ALWAYS_INLINE cvt_status cavity_l2_(cvt_dt *dt, cvt_idx ip, size_t *pk,
     cvt_idx *st = dt->stack;
     bedge *bnd = (bedge *)(void *)dt->bnd;
     size_t k = *pk, m = 0, k0 = k;
-    uint64_t n_slow = 0; /* tests the filter left to conflict_slow */
+    uint64_t n_slow = 0; /* tests the filter left to the slow path */
     for (size_t top = 0; top < k; top++) {
         if (k + 4 >= dt->cap_stack) {
             CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
@@ -707,12 +713,16 @@ static ALWAYS_INLINE cvt_status cavity_l2_(cvt_dt *dt, cvt_idx ip, size_t *pk,
         cvt_idx w0 = w[0];                                                            \
         if (w0 & MARK) break;                                                         \
         int s = 0;                                                                    \
-        if (nan_inf || (w0 != inf && w[1] != inf && w[2] != inf))                     \
-            s = cvt_incircle_filter(cur + 2 * (size_t)w0, cur + 2 * (size_t)w[1],     \
-                                    cur + 2 * (size_t)w[2], p);                       \
+        if ((nan_inf && !linf) || (w0 != inf && w[1] != inf && w[2] != inf)) {        \
+            const double *pa = cur + 2 * (size_t)w0, *pb = cur + 2 * (size_t)w[1],    \
+                         *pc = cur + 2 * (size_t)w[2];                                \
+            s = linf ? cvt_insquare_filter(pa, pb, pc, p)                             \
+                     : cvt_incircle_filter(pa, pb, pc, p);                            \
+        }                                                                             \
         if (CVT_PRED_UNLIKELY(s == 0)) {                                              \
             n_slow++;                                                                 \
-            s = conflict_slow(dt, nb, ip) ? 1 : -1;                                   \
+            int slow = linf ? conflict_linf(dt, nb, ip) : conflict_slow(dt, nb, ip);  \
+            s = slow ? 1 : -1;                                                        \
         }                                                                             \
         /* both outcomes written, one kept: the answer is a coin toss for   \
          * the branch predictor */                                                    \
@@ -732,9 +742,11 @@ static ALWAYS_INLINE cvt_status cavity_l2_(cvt_dt *dt, cvt_idx ip, size_t *pk,
         CAVITY_EDGE(2, v0, v1);
 #undef CAVITY_EDGE
     }
-    /* every test pushed a triangle or recorded an edge; conflict_slow
-     * counts its own */
-    dt->stats.pred.incircle += (k - k0) + m - n_slow;
+    /* every test pushed a triangle or recorded an edge */
+    if (linf)
+        dt->stats.pred.insquare += (k - k0) + m - n_slow;
+    else
+        dt->stats.pred.incircle += (k - k0) + m - n_slow;
     *pk = k;
     *pm = m;
     return CVT_OK;
@@ -742,8 +754,15 @@ static ALWAYS_INLINE cvt_status cavity_l2_(cvt_dt *dt, cvt_idx ip, size_t *pk,
 
 static cvt_status cavity_l2(cvt_dt *dt, cvt_idx ip, size_t *pk, size_t *pm)
 {
-    if (dt->cur == dt->ipts) return cavity_l2_(dt, ip, pk, pm, 1);
-    return cavity_l2_(dt, ip, pk, pm, 0);
+    if (dt->cur == dt->ipts) return cavity_search_(dt, ip, pk, pm, 1, 0);
+    return cavity_search_(dt, ip, pk, pm, 0, 0);
+}
+
+/* flattened: the in-square filter is too large for the compiler to inline
+ * on its own, and a call a test costs a fifth of the search */
+static FLATTEN cvt_status cavity_linf(cvt_dt *dt, cvt_idx ip, size_t *pk, size_t *pm)
+{
+    return cavity_search_(dt, ip, pk, pm, 0, 1);
 }
 
 /* Inserts point ip.  *hint: a triangle to start the walk from; receives one
@@ -754,17 +773,21 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
     int zero = -1;
     cvt_idx start = *hint, t0 = CVT_NONE;
     const double *p = P(dt, ip);
-    if (dt->norm == CVT_NORM_L2 && dt->cur == dt->ipts) {
+    if (dt->cur == dt->ipts) {
         int inside;
         start = turn_to(dt, start, p, &inside);
         if (inside) {
-            /* only the third edge is left to test */
+            /* only the third edge is left to test; p is strictly inside
+             * the other two, so only it can hold p (see on_edge below) */
             const cvt_idx *v = dt->tri_v + 3 * (size_t)start;
             dt->stats.walk_steps++;
-            if (cvt_orient2d(P(dt, v[0]), P(dt, v[1]), p, &dt->stats.pred) >= 0)
+            int o = cvt_orient2d(P(dt, v[0]), P(dt, v[1]), p, &dt->stats.pred);
+            if (o >= 0) {
                 t0 = start;
-            else
+                zero = (o == 0) << 2;
+            } else {
                 start = dt->tri_adj[3 * (size_t)start + 2];
+            }
         }
     }
     if (t0 == CVT_NONE) t0 = locate(dt, start, ip, rnd, &zero);
@@ -808,38 +831,12 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
     }
     /* search over neighbours; the cavity list doubles as the work list, and
      * the boundary is recorded as it is met */
-    if (dt->norm == CVT_NORM_L2) {
+    if (dt->norm == CVT_NORM_L2)
         CVT_TRY(cavity_l2(dt, ip, &k, &m));
-        st = dt->stack;
-        bnd = (bedge *)(void *)dt->bnd;
-    }
-    for (size_t top = dt->norm == CVT_NORM_L2 ? k : 0; top < k; top++) {
-        cvt_idx t = st[top];
-        const cvt_idx *adj = dt->tri_adj + 3 * (size_t)t;
-        for (int i = 0; i < 3; i++) {
-            cvt_idx nb = adj[i];
-            if (marked(dt, nb)) continue;
-            if (conflict(dt, nb, ip)) {
-                set_mark(dt, nb);
-                if (k + 4 >= dt->cap_stack) {
-                    CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
-                    st = dt->stack;
-                }
-                st[k++] = nb;
-                continue;
-            }
-            if (4 * (m + 1) > dt->cap_bnd) {
-                CVT_TRY(reserve_bnd(dt, 2 * m + 16));
-                bnd = (bedge *)(void *)dt->bnd;
-            }
-            const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
-            bnd[m].u = v[NXT(i)] & ~MARK;
-            bnd[m].v = v[PRV(i)] & ~MARK;
-            bnd[m].outer = nb;
-            bnd[m].oe = (cvt_idx)back_index(dt, nb, t);
-            m++;
-        }
-    }
+    else
+        CVT_TRY(cavity_linf(dt, ip, &k, &m));
+    st = dt->stack;
+    bnd = (bedge *)(void *)dt->bnd;
     if (dt->norm == CVT_NORM_LINF) {
         CVT_TRY(reserve_bnd(dt, 3 * k + 4));
         bnd = (bedge *)(void *)dt->bnd;
@@ -1116,7 +1113,7 @@ static cvt_status insert_all(cvt_dt *dt)
     CVT_TRY(reserve_bnd(dt, 256));
     cvt_idx hint = 0;
     uint32_t rnd = 0x2545f491u;
-    /* The last round of an L2 order (most of the points) makes its
+    /* The last round of the order (most of the points) makes its
      * triangles in fresh slots, one after the other, rather than in the
      * slots of the earlier rounds' triangles it replaces, which lie
      * anywhere: the triangles of the result then lie in the order of the
@@ -1168,10 +1165,9 @@ cvt_status cvt_dt_build(cvt_dt *dt, const double *xy, size_t n)
     dt->cur = xy;
     dt->ids = NULL;
     reset_stats(dt, n);
-    /* 2n - 2 and the spare; in L2 also room for the slots of the rounds
-     * before the last (2 a point, and about 1/8 of the points; see
-     * insert_all) */
-    size_t extra = dt->norm == CVT_NORM_L2 ? n / 4 + n / 32 + 64 : 0;
+    /* 2n - 2 and the spare, and room for the slots of the rounds before
+     * the last (2 a point, and about 1/8 of the points; see insert_all) */
+    size_t extra = n / 4 + n / 32 + 64;
     CVT_TRY(reserve_tri(dt, 2 * n - 1 + extra, 1));
     double t0 = cvt_now();
     hilbert_sort(dt, n, box[0], box[1], box[2], box[3]);
