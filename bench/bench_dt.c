@@ -393,12 +393,12 @@ int main(void)
         {SET_UNIFORM, 10000, 1, 3},    {SET_UNIFORM, 100000, 1, 3},
         {SET_UNIFORM, 1000000, 1, 1},  {SET_UNIFORM, 4000000, 1, 0},
         {SET_UNIFORM_SORTED, 1000000, 0, 0},
-        {SET_CLUSTERED, 1000000, 0, 0}, {SET_GRID, 1000000, 0, 0},
+        {SET_CLUSTERED, 1000000, 1, 1}, {SET_GRID, 1000000, 1, 1},
         {SET_JITTER, 1000000, 1, 0},   {SET_BOUNDARY, 1000000, 1, 0}};
     static const job small[] = {
         {SET_UNIFORM, 1000, 1, 3},    {SET_UNIFORM, 10000, 1, 3},
         {SET_UNIFORM_SORTED, 10000, 0, 0},
-        {SET_CLUSTERED, 10000, 0, 1}, {SET_GRID, 10000, 0, 1},
+        {SET_CLUSTERED, 10000, 1, 1}, {SET_GRID, 10000, 1, 1},
         {SET_JITTER, 10000, 1, 0},    {SET_BOUNDARY, 10000, 1, 0}};
     const job *jobs = quick ? small : full;
     size_t njobs = quick ? sizeof small / sizeof *small : sizeof full / sizeof *full;
