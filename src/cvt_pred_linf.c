@@ -366,9 +366,8 @@ static __attribute__((noinline)) int tie(const double *const P[3],
 
 static inline int sgn_cmp(double a, double b) { return (a > b) - (a < b); }
 
-int cvt_insquare_exact(const double *a, const double *b, const double *c,
-                       const double *d, cvt_idx ia, cvt_idx ib, cvt_idx ic,
-                       cvt_idx id, cvt_pred_counts *k)
+int cvt_insquare_strict(const double *a, const double *b, const double *c,
+                        const double *d)
 {
     const double *const P[3] = {a, b, c};
     double lo[2], hi[2];
@@ -376,14 +375,25 @@ int cvt_insquare_exact(const double *a, const double *b, const double *c,
     lo[1] = min3(a[1], b[1], c[1]), hi[1] = max3(a[1], b[1], c[1]);
     if (d[0] > lo[0] && d[0] < hi[0] && d[1] > lo[1] && d[1] < hi[1])
         return 1;
-    int s = cmp_diff(hi[0], lo[0], hi[1], lo[1]) >= 0
-                ? strict_test(P, d, lo, hi, 0)
-                : strict_test(P, d, lo, hi, 1);
+    return cmp_diff(hi[0], lo[0], hi[1], lo[1]) >= 0 ? strict_test(P, d, lo, hi, 0)
+                                                     : strict_test(P, d, lo, hi, 1);
+}
+
+int cvt_insquare_exact(const double *a, const double *b, const double *c,
+                       const double *d, cvt_idx ia, cvt_idx ib, cvt_idx ic,
+                       cvt_idx id, cvt_pred_counts *k)
+{
+    int s = cvt_insquare_strict(a, b, c, d);
     if (s) return s;
     if (k) k->insquare_ties++;
+    const double *const P[3] = {a, b, c};
     const cvt_idx I[3] = {ia, ib, ic};
+    double lo[2], hi[2];
+    lo[0] = min3(a[0], b[0], c[0]), hi[0] = max3(a[0], b[0], c[0]);
+    lo[1] = min3(a[1], b[1], c[1]), hi[1] = max3(a[1], b[1], c[1]);
     return tie(P, I, d, id, lo, hi);
 }
+
 /* The L-infinity circumsquare of (a, b, c) (section 5): centre (cx, cy) and
  * half its side.  Returns 1 when it is unique, 2 when it slides (the centre
  * returned is the middle of the segment of centres), 0 when no circumsquare
@@ -415,17 +425,4 @@ int cvt_linf_circumsquare(const double *a, const double *b, const double *c,
         else *cx = 0.5 * xmin + 0.5 * xmax;
     }
     return r.kind;
-}
-
-int cvt_insquare_strict(const double *a, const double *b, const double *c,
-                        const double *d)
-{
-    const double *const P[3] = {a, b, c};
-    double lo[2], hi[2];
-    lo[0] = min3(a[0], b[0], c[0]), hi[0] = max3(a[0], b[0], c[0]);
-    lo[1] = min3(a[1], b[1], c[1]), hi[1] = max3(a[1], b[1], c[1]);
-    if (d[0] > lo[0] && d[0] < hi[0] && d[1] > lo[1] && d[1] < hi[1])
-        return 1;
-    return cmp_diff(hi[0], lo[0], hi[1], lo[1]) >= 0 ? strict_test(P, d, lo, hi, 0)
-                                                     : strict_test(P, d, lo, hi, 1);
 }
