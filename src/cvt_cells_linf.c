@@ -823,6 +823,7 @@ typedef struct builder {
      * inside_all), padded to a multiple of 4 with empty boxes */
     size_t neb;
     double ebx0[EB_MAX], ebx1[EB_MAX], eby0[EB_MAX], eby1[EB_MAX];
+    int oct_ok; /* the certificate's octagon is that of the polygon */
 } builder;
 
 /* Grid bucket counts above this send the certificate to the flood. */
@@ -903,12 +904,13 @@ static inline int near_edges(const builder *B, double x, double y)
  * of a polygon holding it) shows that j takes nothing.  *cut says if the
  * polygon may have changed. */
 static inline cvt_status cut_by(builder *B, poly *a, poly *b, const double *g, const double *xj,
-                                const octagon *o, int *cut)
+                                octagon *o, int *cut)
 {
     chain ch;
     *cut = 0;
     if (o && B->neb && !near_edges(B, xj[0] - g[0], xj[1] - g[1])) return CVT_OK;
     make_chain(g, xj, g[0], g[1], &ch);
+    if (o && !B->oct_ok) octagon_of(a, o), B->oct_ok = 1;
     if (o && octagon_inside(o, &ch, B->tol)) return CVT_OK;
     CVT_TRY(room_for_cut(B->c, a, b));
     *cut = clip_dominance(a, b, &ch, B->tol, o == NULL);
@@ -1107,16 +1109,37 @@ static int centre3(double px, double py, double qx, double qy, double *cx, doubl
 /* P inside every D_{i,j_e}.  A chain of one piece (aligned or diagonal
  * pair, the tie rule's line) is a half-plane: every vertex inside it.  For
  * the others D_{i,j} = { y : |y| <= |y - x_j| } (no ties: the equidistant
- * set is the chain), so an edge y0 y1 of P is inside when x_j is strictly
- * inside none of the squares S(y) = { z : |z - y| < |y| } of its points.
- * |y| is convex along the edge (a norm), so S(y0 + t (y1 - y0)) lies in
- * (1 - t) S(y0) + t S(y1) (Minkowski sums of one convex square): the
- * squares of the edge lie in the convex hull of the two end squares, and
- * x_j outside their bounding box (up to 4 tol) is enough.  The boxes are
- * kept in B for the certificate (near_edges).  rx, ry: the ring, relative
- * to x_i. */
+ * set is the chain), so P is inside when x_j is strictly inside none of the
+ * squares S(y) = { z : |z - y| < |y| } of the points y of its boundary (a
+ * ray from the origin leaves D_{i,j} once, so a boundary inside D_{i,j}
+ * holds P inside).  Those squares are covered by the m squares of the
+ * centres c_e alone:
+ *   - the edges of P from c_{e-1} to c_e walk the bisector of i and j_e,
+ *     and every y on a bisector of i and j has both on the boundary of its
+ *     square;
+ *   - along a 45-degree piece (a ray, or the line of a diagonal pair on
+ *     either side of the midpoint) the centre moves at 45 degrees and |y|
+ *     grows at the same rate away from the bend (the midpoint): the
+ *     squares share a corner and are nested, the larger the farther;
+ *   - along an axis-parallel piece (the middle piece, or the tie rule's
+ *     line within half the pair's distance of the midpoint) |y| is
+ *     constant and the squares are translates by less than their side (by
+ *     | |dx| - |dy| | < max(|dx|, |dy|)), whose union is that of the two end
+ *     squares (for the tie rule's line, by exactly the side: the closed
+ *     ones, and the tests below are closed up to 4 tol); beyond that the
+ *     tie rule's line is a 45-degree-like case: nested squares, one side
+ *     fixed;
+ * so the squares of a piece are covered by those of its two ends, the
+ * square of a bend by that of the centre beyond it on the longer piece
+ * (the ray), and the squares of an edge of P by S(c_{e-1}) u S(c_e).
+ * P's computed vertices are within tol of the exact chains (on_chain), so
+ * the squares move by at most 2 tol; tests are made up to 4 tol.  The
+ * squares' boxes are kept in B for the certificate (near_edges), and their
+ * bounding box, grown by 4 tol, is the certificate's danger box *box.
+ * rx, ry: the ring, cx, cy: the centres, all relative to x_i. */
 static int inside_all(builder *B, const poly *a, const chain *ch, const double *rx,
-                      const double *ry, size_t m, double tol)
+                      const double *ry, const double *cx, const double *cy, size_t m,
+                      double tol, double box[4])
 {
     size_t n = a->n;
     const double *X = a->x, *Y = a->y;
@@ -1132,17 +1155,18 @@ static int inside_all(builder *B, const poly *a, const chain *ch, const double *
         for (size_t q = 0; q < n; q++)
             if (nx * X[q] + ny * Y[q] - c > tl) return 0;
     }
-    /* the edge boxes, kept for the certificate (near_edges) */
-    double x0 = X[n - 1], y0 = Y[n - 1], r0 = linf(x0, y0);
-    for (size_t q = 0; q < n; q++) {
-        double x1 = X[q], y1 = Y[q], r1 = linf(x1, y1);
-        B->ebx0[q] = x0 - r0 < x1 - r1 ? x0 - r0 : x1 - r1;
-        B->ebx1[q] = x0 + r0 > x1 + r1 ? x0 + r0 : x1 + r1;
-        B->eby0[q] = y0 - r0 < y1 - r1 ? y0 - r0 : y1 - r1;
-        B->eby1[q] = y0 + r0 > y1 + r1 ? y0 + r0 : y1 + r1;
-        x0 = x1, y0 = y1, r0 = r1;
+    /* the squares of the centres, kept for the certificate (near_edges) */
+    double bx0 = 0, bx1 = 0, by0 = 0, by1 = 0;
+    for (size_t e = 0; e < m; e++) {
+        double r = linf(cx[e], cy[e]);
+        double l = cx[e] - r, h = cx[e] + r, d = cy[e] - r, u = cy[e] + r;
+        B->ebx0[e] = l, B->ebx1[e] = h, B->eby0[e] = d, B->eby1[e] = u;
+        bx0 = l < bx0 ? l : bx0, bx1 = h > bx1 ? h : bx1;
+        by0 = d < by0 ? d : by0, by1 = u > by1 ? u : by1;
     }
-    size_t nb = n;
+    const double t4 = 4 * tol;
+    box[0] = bx0 - t4, box[1] = bx1 + t4, box[2] = by0 - t4, box[3] = by1 + t4;
+    size_t nb = m;
     for (; nb % 4; nb++) B->ebx0[nb] = B->eby0[nb] = INFINITY, B->ebx1[nb] = B->eby1[nb] = -INFINITY;
     if (k == 0) {
         B->neb = nb;
@@ -1151,8 +1175,7 @@ static int inside_all(builder *B, const poly *a, const chain *ch, const double *
     /* four ring vertices at a time; the padding lies outside every box */
     for (; k % 4; k++) jx[k] = INFINITY, jy[k] = INFINITY;
     v4l bad = {0, 0, 0, 0};
-    const double t4 = 4 * tol;
-    for (size_t q = 0; q < n; q++) {
+    for (size_t q = 0; q < m; q++) {
         double lx = B->ebx0[q] + t4, hx = B->ebx1[q] - t4;
         double ly = B->eby0[q] + t4, hy = B->eby1[q] - t4;
         for (size_t e = 0; e < k; e += 4) {
@@ -1186,7 +1209,7 @@ static int inside_domain(const builder *B, const poly *a, const double *g)
  * into *a, checked; 1 when it is D_{i,j_0} n .. n D_{i,j_{m-1}} (see the
  * comment above), 0 when the clipping must make the cell. */
 static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
-                     octagon *o)
+                     double box[4])
 {
     const double *xy = B->dt->xy;
     const double tol = B->tol;
@@ -1234,9 +1257,7 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
         const double *p = xy + 2 * (size_t)ring[e];
         rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
     }
-    if (!inside_all(B, a, ch, rx, ry, m, tol)) return 0;
-    octagon_of(a, o);
-    return 1;
+    return inside_all(B, a, ch, rx, ry, cx, cy, m, tol, box);
 }
 
 /* The cell of generator i (stamp s: its place in the order cells are made,
@@ -1297,15 +1318,18 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     CVT_TRY(halves(c, &a, &b));
     int cut;
     octagon o;
-    B->neb = 0;
-    if (!(closed && dual_cell(B, g, c->fan, m, &a, &o))) {
+    double box[4];
+    B->neb = 0, B->oct_ok = 0;
+    if (!(closed && dual_cell(B, g, c->fan, m, &a, box))) {
+        B->neb = 0;
         CVT_TRY(ring_cut(B, g, m, &a, &b));
         octagon_of(&a, &o);
+        danger_box(&o, 4 * tol, box);
+        B->oct_ok = 1;
     }
 
-    /* the certificate */
-    double box[4];
-    danger_box(&o, 4 * tol, box);
+    /* the certificate (the octagon of a dual polygon is made when a
+     * candidate needs it) */
     const grid *gr = &B->gr;
     size_t bx0 = bucket_x(gr, gx + box[0]), bx1 = bucket_x(gr, gx + box[1]);
     size_t by0 = bucket_y(gr, gy + box[2]), by1 = bucket_y(gr, gy + box[3]);
@@ -1332,6 +1356,10 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
             size_t q = cand[e];
             double dx = gr->xy[2 * q] - gx, dy = gr->xy[2 * q + 1] - gy;
             if (dx < box[0] || dx > box[1] || dy < box[2] || dy > box[3]) continue;
+            /* outside every square of the dual polygon: nothing to take
+             * (the ring's own vertices lie on the squares, so this goes
+             * first) */
+            if (B->neb && !near_edges(B, dx, dy)) continue;
             cvt_idx j = gr->id[q];
             if (j == i || in_list(c->fan, m, j)) continue;
             CVT_TRY(cut_by(B, &a, &b, g, gr->xy + 2 * q, &o, &cut));
