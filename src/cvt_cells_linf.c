@@ -1377,6 +1377,23 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     return CVT_OK;
 }
 
+/* dst[0..m) = src[0..m), m >= 3 (a cell), as blocks of four with the last
+ * one overlapping the one before (a library call costs more for a few
+ * doubles); nothing outside [0, m) is read or written. */
+static inline void copy_cell(double *dst, const double *src, size_t m)
+{
+    if (m < 4) {
+        for (size_t q = 0; q < m; q++) dst[q] = src[q];
+        return;
+    }
+    for (size_t q = 0; q + 4 < m; q += 4) {
+        v4d v = load4(src + q);
+        memcpy(dst + q, &v, sizeof v);
+    }
+    v4d v = load4(src + m - 4);
+    memcpy(dst + m - 4, &v, sizeof v);
+}
+
 cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
 {
     size_t n = dt->n_points;
@@ -1442,8 +1459,8 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
         size_t m = count[k];
         if (!m) continue;
         size_t dst = c->start[dt->order[k]];
-        memcpy(c->sx + dst, c->vx + src, m * sizeof(double));
-        memcpy(c->sy + dst, c->vy + src, m * sizeof(double));
+        copy_cell(c->sx + dst, c->vx + src, m);
+        copy_cell(c->sy + dst, c->vy + src, m);
         src += m;
     }
     c->start[n] = (cvt_idx)pos;
