@@ -917,12 +917,22 @@ static inline cvt_status cut_by(builder *B, poly *a, poly *b, const double *g, c
     return CVT_OK;
 }
 
+/* 1 when j is among l[0..m), read eight at a time: l[m..m + 8) must be
+ * readable and hold no id to be found but the generator's own (cell_of
+ * pads the ring so, with its generator). */
+typedef uint32_t v8u __attribute__((vector_size(32)));
+
 static inline int in_list(const cvt_idx *l, size_t m, cvt_idx j)
 {
-    /* no early exit: the ring is short, the exit a misprediction */
-    int f = 0;
-    for (size_t e = 0; e < m; e++) f |= l[e] == j;
-    return f;
+    v8u f = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (size_t e = 0; e < m; e += 8) {
+        v8u v;
+        memcpy(&v, l + e, sizeof v);
+        f |= (v8u)(v == j);
+    }
+    v8u g;
+    memcpy(&g, &f, sizeof g);
+    return (g[0] | g[1] | g[2] | g[3] | g[4] | g[5] | g[6] | g[7]) != 0;
 }
 
 /* The certificate by a flood over the triangulation, for cells whose
@@ -1312,6 +1322,9 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
         t = ta[3 * (size_t)t + NXT(k)];
     } while (t != t0);
     CVT_ASSERT(seed != CVT_NONE);
+    /* the ring padded with i (in_list) */
+    if (m + 8 > c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
+    for (size_t e = m; e < m + 8; e++) c->fan[e] = i;
     size_t nd = dom->loop_start[1];
     CVT_TRY(cvt_cells_reserve_scratch(c, (nd > 3 * m ? nd : 3 * m) + 64));
     poly a, b;
@@ -1356,12 +1369,10 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
             size_t q = cand[e];
             double dx = gr->xy[2 * q] - gx, dy = gr->xy[2 * q + 1] - gy;
             if (dx < box[0] || dx > box[1] || dy < box[2] || dy > box[3]) continue;
-            /* outside every square of the dual polygon: nothing to take
-             * (the ring's own vertices lie on the squares, so this goes
-             * first) */
-            if (B->neb && !near_edges(B, dx, dy)) continue;
+            /* the ring and i (nearly all the candidates: the ring's
+             * vertices lie on the dual polygon's squares) first */
             cvt_idx j = gr->id[q];
-            if (j == i || in_list(c->fan, m, j)) continue;
+            if (in_list(c->fan, m, j)) continue;
             CVT_TRY(cut_by(B, &a, &b, g, gr->xy + 2 * q, &o, &cut));
             if (cut) octagon_of(&a, &o), danger_box(&o, 4 * tol, box);
         }
