@@ -1247,20 +1247,26 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
     }
     finish(a, tol);
     size_t n = a->n;
-    if (n < 3 || a->overflow) return 0;
+    if (n < 3 || a->overflow || n + 4 > a->cap) return 0;
     /* star-shaped: every edge counter-clockwise, one turn; and (a box
-     * domain) strictly inside the domain */
-    int turns = 0, ok = 1;
+     * domain) strictly inside the domain.  Edges (q, q + 1), four at a
+     * time, with vertex n a copy of vertex 0 (the buffers run far past
+     * the polygon; lanes past n are masked) */
     const cvt_domain *dom = B->dom;
-    double x0 = dom->xmin - g[0] + tol, x1 = dom->xmax - g[0] - tol;
-    double y0 = dom->ymin - g[1] + tol, y1 = dom->ymax - g[1] - tol;
-    double px = a->x[n - 1], py = a->y[n - 1];
-    for (size_t q = 0; q < n; q++) {
-        double x = a->x[q], y = a->y[q];
-        ok &= (px * y - py * x > 0) & (x > x0) & (x < x1) & (y > y0) & (y < y1);
-        turns += (py < 0) & (y >= 0);
-        px = x, py = y;
+    const double x0 = dom->xmin - g[0] + tol, x1 = dom->xmax - g[0] - tol;
+    const double y0 = dom->ymin - g[1] + tol, y1 = dom->ymax - g[1] - tol;
+    double *X = a->x, *Y = a->y;
+    X[n] = X[0], Y[n] = Y[0];
+    v4l okv = {-1, -1, -1, -1}, turnv = {0, 0, 0, 0};
+    const v4l lane = {0, 1, 2, 3};
+    for (size_t q = 0; q < n; q += 4) {
+        v4d px = load4(X + q), py = load4(Y + q), x = load4(X + q + 1), y = load4(Y + q + 1);
+        v4l live = lane + (long long)q < (long long)n;
+        okv &= ((px * y - py * x > 0) & (x > x0) & (x < x1) & (y > y0) & (y < y1)) | ~live;
+        turnv += (py < 0) & (y >= 0) & live & 1;
     }
+    int ok = (okv[0] & okv[1] & okv[2] & okv[3]) != 0;
+    long long turns = turnv[0] + turnv[1] + turnv[2] + turnv[3];
     if (!ok || turns != 1 || (!B->box && !inside_domain(B, a, g))) return 0;
     double rx[DUAL_MAX], ry[DUAL_MAX];
     for (size_t e = 0; e < m; e++) {
