@@ -137,18 +137,24 @@ static inline void poly_reset(poly *o) { o->n = 0; }
 
 /* Appends (x, y) unless it lies within tol (both coordinates) of the last
  * vertex kept: the merge of near vertices, made as they come. */
-static inline void emit(poly *o, double x, double y, double tol)
+static inline void emit_if(poly *o, double x, double y, double tol, int want)
 {
     size_t n = o->n;
-    /* one branch, not two: with axis-parallel edges everywhere the x test
-     * alone is a coin toss for the branch predictor */
-    if (n && ((fabs(x - o->x[n - 1]) <= tol) & (fabs(y - o->y[n - 1]) <= tol))) return;
+    /* no branch on the merge (with axis-parallel edges everywhere it is a
+     * coin toss for the predictor): the vertex is written in any case and
+     * counted when kept; slot 0 stands in for the last one when there is
+     * none (and is not compared then) */
+    size_t l = n ? n - 1 : 0;
+    int keep = want & !((n != 0) & (fabs(x - o->x[l]) <= tol) & (fabs(y - o->y[l]) <= tol));
     if (n >= o->cap) {
-        o->overflow = 1;
+        o->overflow |= keep;
         return;
     }
-    o->x[n] = x, o->y[n] = y, o->n = n + 1;
+    o->x[n] = x, o->y[n] = y, o->n = n + (size_t)keep;
 }
+
+/* emit_if, when wanted: appends (x, y) when want is 1. */
+static inline void emit(poly *o, double x, double y, double tol) { emit_if(o, x, y, tol, 1); }
 
 /* Appends a vertex that follows the last one kept in the input polygon:
  * consecutive vertices of a finished polygon are more than tol apart in
@@ -1069,7 +1075,9 @@ static inline int on_chain(const chain *ch, const double *ub, double x, double y
                            double *u)
 {
     double uu = chain_u(ch, x, y);
-    int p = ch->np == 3 ? (uu < ub[0] ? 0 : uu > ub[1] ? 2 : 1) : 0;
+    /* the piece, without branches (ub[0] <= ub[1]: the bends come in
+     * counter-clockwise order) */
+    int p = (ch->np == 3) * ((uu >= ub[0]) + (uu > ub[1]));
     *u = uu;
     return fabs(ch->nx[p] * x + ch->ny[p] * y - ch->c[p]) <= piece_tol(ch, p, tol);
 }
@@ -1243,7 +1251,7 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
         if (u0 > u1 + tol) return 0;
         emit(a, cx[d], cy[d], tol);
         for (int k = 0; k + 1 < h->np; k++)
-            if (ub[k] > u0 && ub[k] < u1) emit(a, h->bx[k], h->by[k], tol);
+            emit_if(a, h->bx[k], h->by[k], tol, (ub[k] > u0) & (ub[k] < u1));
     }
     finish(a, tol);
     size_t n = a->n;
