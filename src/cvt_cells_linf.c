@@ -1240,7 +1240,22 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
         if (!centre3(p[0] - g[0], p[1] - g[1], q[0] - g[0], q[1] - g[1], cx + e, cy + e))
             return 0;
     }
-    poly_reset(a);
+    /* the vertices as emit_if appends them, with the last one kept in
+     * registers: the merge test then waits on no load */
+    size_t nv = 0, cap = a->cap;
+    double lx = 0, ly = 0;
+    int over = 0;
+#define DUAL_EMIT(X_, Y_, WANT_)                                                              \
+    do {                                                                                      \
+        double x_ = (X_), y_ = (Y_);                                                          \
+        int keep_ = (WANT_) & !((nv != 0) & (fabs(x_ - lx) <= tol) & (fabs(y_ - ly) <= tol)); \
+        if (nv >= cap) {                                                                      \
+            over |= keep_;                                                                    \
+        } else {                                                                              \
+            a->x[nv] = x_, a->y[nv] = y_, nv += (size_t)keep_;                                \
+            lx = keep_ ? x_ : lx, ly = keep_ ? y_ : ly;                                       \
+        }                                                                                     \
+    } while (0)
     for (size_t e = 0, d = m - 1; e < m; d = e++) {
         chain *h = ch + e;
         make_chain(g, xy + 2 * (size_t)ring[e], g[0], g[1], h);
@@ -1249,10 +1264,12 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
         if (!on_chain(h, ub, cx[d], cy[d], tol, &u0) || !on_chain(h, ub, cx[e], cy[e], tol, &u1))
             return 0;
         if (u0 > u1 + tol) return 0;
-        emit(a, cx[d], cy[d], tol);
+        DUAL_EMIT(cx[d], cy[d], 1);
         for (int k = 0; k + 1 < h->np; k++)
-            emit_if(a, h->bx[k], h->by[k], tol, (ub[k] > u0) & (ub[k] < u1));
+            DUAL_EMIT(h->bx[k], h->by[k], (ub[k] > u0) & (ub[k] < u1));
     }
+#undef DUAL_EMIT
+    a->n = nv, a->overflow |= over;
     finish(a, tol);
     size_t n = a->n;
     if (n < 3 || a->overflow || n + 4 > a->cap) return 0;
