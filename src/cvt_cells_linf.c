@@ -936,9 +936,9 @@ static inline int in_list(const cvt_idx *l, size_t m, cvt_idx j)
         memcpy(&v, l + e, sizeof v);
         f |= (v8u)(v == j);
     }
-    v8u g;
+    v4l g;
     memcpy(&g, &f, sizeof g);
-    return (g[0] | g[1] | g[2] | g[3] | g[4] | g[5] | g[6] | g[7]) != 0;
+    return ((g[0] | g[1]) | (g[2] | g[3])) != 0;
 }
 
 /* The certificate by a flood over the triangulation, for cells whose
