@@ -1099,29 +1099,25 @@ static int centre3(double px, double py, double qx, double qy, double *cx, doubl
         *cx = 0.5 * x0 + 0.5 * x1, *cy = 0.5 * y0 + 0.5 * y1;
         return 1;
     }
-    /* in the wide direction the one point strictly between the extremes
-     * (the origin being the third); its other coordinate, on a side */
-    double m;
-    if (w > h) {
-        if (px > x0 && px < x1) m = py;
-        else if (qx > x0 && qx < x1) m = qy;
-        else if (x0 < 0 && x1 > 0) m = 0;
-        else return 0;
-        *cx = 0.5 * x0 + 0.5 * x1;
-        if (m == y1) *cy = y1 - 0.5 * w;
-        else if (m == y0) *cy = y0 + 0.5 * w;
-        else return 0;
-        return 1;
-    }
-    if (py > y0 && py < y1) m = px;
-    else if (qy > y0 && qy < y1) m = qx;
-    else if (y0 < 0 && y1 > 0) m = 0;
-    else return 0;
-    *cy = 0.5 * y0 + 0.5 * y1;
-    if (m == x1) *cx = x1 - 0.5 * h;
-    else if (m == x0) *cx = x0 + 0.5 * h;
-    else return 0;
-    return 1;
+    /* in the wide direction A (the other one B) the one point strictly
+     * between the extremes (p first, then q, then the origin); its B
+     * coordinate m, on a side (the far one first).  Which case comes is a
+     * coin toss for the branch predictor, so the choices index small
+     * arrays instead of branching. */
+    const double P[2][3] = {{px, qx, 0.0}, {py, qy, 0.0}};
+    const double lo[2] = {x0, y0}, hi[2] = {x1, y1};
+    int B = w > h, A = !B;
+    double a0 = lo[A], a1 = hi[A], b0 = lo[B], b1 = hi[B];
+    int mp = (P[A][0] > a0) & (P[A][0] < a1), mq = (P[A][1] > a0) & (P[A][1] < a1);
+    int mo = (a0 < 0) & (a1 > 0);
+    double m = P[B][(1 - mp) * (2 - mq)];
+    double s = 0.5 * (a1 - a0);
+    int top = m == b1, bot = m == b0;
+    const double side[2] = {b0 + s, b1 - s};
+    double C[2];
+    C[A] = 0.5 * a0 + 0.5 * a1, C[B] = side[top];
+    *cx = C[0], *cy = C[1];
+    return (mp | mq | mo) & (top | bot);
 }
 
 /* P inside every D_{i,j_e}.  A chain of one piece (aligned or diagonal
