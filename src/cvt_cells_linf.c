@@ -1337,16 +1337,19 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     int closed = 1;
     do {
         const cvt_idx *v = tv + 3 * (size_t)t;
-        int k = v[0] == i ? 0 : v[1] == i ? 1 : v[2] == i ? 2 : -1;
-        CVT_ASSERT(k >= 0 && m <= limit);
+        /* i's corner k without a branch (which one is a coin toss), and
+         * the next one, NXT(k) = 1 + [k == 1] - [k == 2] */
+        int e1 = v[1] == i, e2 = v[2] == i;
+        CVT_ASSERT(((v[0] == i) | e1 | e2) && m <= limit);
+        int nk = 1 + e1 - e2;
         if (t < nt) seed = t;
         else closed = 0;
-        cvt_idx j = v[NXT(k)];
+        cvt_idx j = v[nk];
         if (j != inf) {
             if (m + 1 >= c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
             c->fan[m++] = j;
         }
-        t = ta[3 * (size_t)t + NXT(k)];
+        t = ta[3 * (size_t)t + nk];
     } while (t != t0);
     CVT_ASSERT(seed != CVT_NONE);
     /* the ring padded with i (in_list) */
