@@ -812,8 +812,9 @@ static inline size_t bucket_y(const grid *gr, double y)
 }
 
 /* The dual path takes fans of at most DUAL_MAX triangles (see dual_cell);
- * its polygon has at most 3 vertices a ring vertex. */
-enum { DUAL_MAX = 24, EB_MAX = 3 * DUAL_MAX + 4 };
+ * its polygon has at most 3 vertices a ring vertex, and one square a fan
+ * triangle (inside_all), padded to a multiple of 4. */
+enum { DUAL_MAX = 24, EB_MAX = DUAL_MAX + 4 };
 
 /* Per-build state of the cell construction. */
 typedef struct builder {
@@ -825,8 +826,8 @@ typedef struct builder {
     uint32_t *vmark; /* n_points + 1: the cell that last met the vertex */
     uint32_t *tmark; /* n_tri: the cell whose flood last queued the triangle */
     int box;         /* the domain is its bounding box */
-    /* the dual path's edge boxes of the current cell (neb = 0: none; see
-     * inside_all), padded to a multiple of 4 with empty boxes */
+    /* the squares of the dual polygon's centres, the current cell's (neb =
+     * 0: none; see inside_all), padded to a multiple of 4 with empty boxes */
     size_t neb;
     double ebx0[EB_MAX], ebx1[EB_MAX], eby0[EB_MAX], eby1[EB_MAX];
     int oct_ok; /* the certificate's octagon is that of the polygon */
@@ -890,11 +891,12 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     return CVT_OK;
 }
 
-/* 0 when (x, y) (relative to the generator) lies outside every edge box
- * of the dual polygon grown by 4 tol: then it is strictly farther than the
- * generator from every point of the polygon's boundary (inside_all says
- * why), so it takes nothing from the polygon (star-shaped), whatever the
- * tie rule, nor from the smaller polygons cuts make of it. */
+/* 0 when (x, y) (relative to the generator) lies outside every square of
+ * the dual polygon's centres grown by 4 tol: then it is strictly farther
+ * than the generator from every point of the polygon's boundary
+ * (inside_all says why), so it takes nothing from the polygon (star-
+ * shaped), whatever the tie rule, nor from the smaller polygons cuts make
+ * of it. */
 static inline int near_edges(const builder *B, double x, double y)
 {
     const double t4 = 4 * B->tol;
@@ -1304,10 +1306,12 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
  *    pass, else the domain clipped by the ring (ring_cut).  Either way the
  *    polygon is the domain cut by D_ij for every j of the ring.
  * 2. The certificate: every generator that can take a part of the polygon
- *    lies in its danger box (danger_box, inside the square of radius 2R);
+ *    lies in its danger box (danger_box, inside the square of radius 2R;
+ *    for a dual polygon the box of its centres' squares, inside_all);
  *    those the grid holds there, outside the 1-ring, are tested (the dual
- *    polygon's edge boxes, near_edges, then the octagon) and cut by.  Where the grid is too coarse for the local
- *    density the flood over the triangulation does the same.
+ *    polygon's squares, near_edges, then the octagon) and cut by.  Where
+ *    the grid is too coarse for the local density the flood over the
+ *    triangulation does the same.
  *
  * Why the flood finds every vertex in the box Q: Q meets the convex hull
  * in a convex set holding x_i.  A vertex v in Q is joined to x_i by a
