@@ -1501,6 +1501,14 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
         pos += k;
     }
     for (size_t k = 0, src = 0; k < n; k++) {
+        if (k + 16 < n) {
+            /* the places of the cells to come are far apart: asked for
+             * ahead (the offset a few cells earlier still) */
+            size_t f = c->start[dt->order[k + 16]];
+            __builtin_prefetch(c->sx + f, 1);
+            __builtin_prefetch(c->sy + f, 1);
+            __builtin_prefetch(c->start + dt->order[k + 32 < n ? k + 32 : k]);
+        }
         size_t m = count[k];
         if (!m) continue;
         size_t dst = c->start[dt->order[k]];
