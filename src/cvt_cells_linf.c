@@ -880,6 +880,13 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     memcpy(bk, id, n * sizeof *bk);
     for (size_t k = 0; k < n; k++) {
         cvt_idx i = dt->order[k];
+        if (k + 16 < n) {
+            /* generator order is far from insertion order in memory */
+            cvt_idx f = dt->order[k + 16];
+            __builtin_prefetch(dt->dup_of + f);
+            __builtin_prefetch(bk + f);
+            __builtin_prefetch(xy + 2 * (size_t)f);
+        }
         if (dt->dup_of[i] != i) continue;
         size_t q = st[bk[i]]++;
         pts[2 * q] = xy[2 * (size_t)i], pts[2 * q + 1] = xy[2 * (size_t)i + 1];
