@@ -1420,11 +1420,15 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     }
 
     CVT_ASSERT(!a.overflow && a.n >= 3);
-    CVT_TRY(cvt_cells_reserve_vertices(c, *cur, a.n));
-    for (size_t q = 0; q < a.n; q++) {
-        c->vx[*cur + q] = a.x[q] + gx;
-        c->vy[*cur + q] = a.y[q] + gy;
+    if (*cur + a.n > c->cap_v) CVT_TRY(cvt_cells_reserve_vertices(c, *cur, a.n));
+    double *ox = c->vx + *cur, *oy = c->vy + *cur;
+    size_t q = 0;
+    for (; q + 4 <= a.n; q += 4) {
+        v4d x = load4(a.x + q) + gx, y = load4(a.y + q) + gy;
+        memcpy(ox + q, &x, sizeof x);
+        memcpy(oy + q, &y, sizeof y);
     }
+    for (; q < a.n; q++) ox[q] = a.x[q] + gx, oy[q] = a.y[q] + gy;
     *cur += a.n;
     return CVT_OK;
 }
