@@ -761,7 +761,7 @@ static inline double linf(double dx, double dy)
 
 /* The two polygon buffers in the scratch arrays, and the class bytes of a
  * clip's input in c->cc_in (the L2 cells' flags, unused here). */
-static cvt_status halves(cvt_cells *c, poly *a, poly *b)
+static inline cvt_status halves(cvt_cells *c, poly *a, poly *b)
 {
     size_t half = c->cap_s / 2;
     if (half + 8 > c->cap_in) CVT_TRY(cvt_grow(c->alloc, (void **)&c->cc_in, &c->cap_in, half + 8, 1));
@@ -1367,7 +1367,10 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     if (m + 8 > c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
     for (size_t e = m; e < m + 8; e++) c->fan[e] = i;
     size_t nd = dom->loop_start[1];
-    CVT_TRY(cvt_cells_reserve_scratch(c, (nd > 3 * m ? nd : 3 * m) + 64));
+    size_t ms = (nd > 3 * m ? nd : 3 * m) + 64;
+    /* cvt_cells_reserve_scratch's own test, made here: it rarely grows */
+    if (2 * (2 * ms + 8) > c->cap_s || ms + 8 > c->cap_fan)
+        CVT_TRY(cvt_cells_reserve_scratch(c, ms));
     poly a, b;
     CVT_TRY(halves(c, &a, &b));
     int cut;
