@@ -932,15 +932,16 @@ static inline cvt_status cut_by(builder *B, poly *a, poly *b, const double *g, c
     return CVT_OK;
 }
 
-/* 1 when j is among l[0..m), read eight at a time: l[m..m + 8) must be
- * readable and hold no id to be found but the generator's own (cell_of
- * pads the ring so, with its generator). */
+/* 1 when j is among l[0..m], read eight at a time up to the block that
+ * holds l[m]: l[m..m + 8) must be readable and hold no id to be found but
+ * the generator's own (cell_of pads the ring so, with its generator, which
+ * is then found too). */
 typedef uint32_t v8u __attribute__((vector_size(32)));
 
 static inline int in_list(const cvt_idx *l, size_t m, cvt_idx j)
 {
     v8u f = {0, 0, 0, 0, 0, 0, 0, 0};
-    for (size_t e = 0; e < m; e += 8) {
+    for (size_t e = 0; e <= m; e += 8) {
         v8u v;
         memcpy(&v, l + e, sizeof v);
         f |= (v8u)(v == j);
