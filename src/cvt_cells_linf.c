@@ -1320,6 +1320,13 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
  *    polygon's squares, near_edges, then the octagon) and cut by.  Where
  *    the grid is too coarse for the local density the flood over the
  *    triangulation does the same.
+ *    A dual polygon needs the certificate too: its checks prove it is the
+ *    cut by the ring, and a farther generator takes a part of it exactly
+ *    when it lies in one of the fan triangles' circumsquares (inside_all:
+ *    those squares cover the squares of the boundary's points), that is
+ *    when the fan is not L-inf Delaunay.  Nothing local rules that out,
+ *    and the triangulation does not promise it on every input, so the
+ *    scan stays; near_edges keeps its cost to the points it finds.
  *
  * Why the flood finds every vertex in the box Q: Q meets the convex hull
  * in a convex set holding x_i.  A vertex v in Q is joined to x_i by a
