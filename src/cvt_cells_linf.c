@@ -71,10 +71,15 @@ typedef struct chain {
 static inline int sgn_diff(double a, double b) { return (a > b) - (a < b); }
 
 /* The bisector of a and b, owned by a, in coordinates relative to (ox, oy).
- * With (ox, oy) = (0, 0) the bends are the same bits for (a, b) and (b, a). */
-static void make_chain(const double *a, const double *b, double ox, double oy, chain *ch)
+ * With (ox, oy) = (0, 0) the bends are the same bits for (a, b) and (b, a).
+ * at_a: (ox, oy) is a itself, so a - (ox, oy) is +0 exactly (generators
+ * are finite), which the compiler may then fold (see chain_at). */
+static inline __attribute__((always_inline)) void chain_body(const double *a, const double *b,
+                                                             double ox, double oy, int at_a,
+                                                             chain *ch)
 {
-    double ax = a[0] - ox, ay = a[1] - oy, bx = b[0] - ox, by = b[1] - oy;
+    double ax = at_a ? 0.0 : a[0] - ox, ay = at_a ? 0.0 : a[1] - oy;
+    double bx = b[0] - ox, by = b[1] - oy;
     double mx = 0.5 * ax + 0.5 * bx, my = 0.5 * ay + 0.5 * by;
     int sx = sgn_diff(b[0], a[0]), sy = sgn_diff(b[1], a[1]);
     double fx = sx, fy = sy;
@@ -115,6 +120,17 @@ static void make_chain(const double *a, const double *b, double ox, double oy, c
     ch->c[0] = fx * ch->bx[0] + fy * ch->by[0];
     ch->c[2] = fx * ch->bx[1] + fy * ch->by[1];
     ch->sc[0] = ch->sc[2] = SQRT2, ch->sc[1] = 1.0;
+}
+
+static void make_chain(const double *a, const double *b, double ox, double oy, chain *ch)
+{
+    chain_body(a, b, ox, oy, 0, ch);
+}
+
+/* make_chain(g, b, g[0], g[1], ch) for the dual path, inlined. */
+static inline void chain_at(const double *g, const double *b, chain *ch)
+{
+    chain_body(g, b, g[0], g[1], 1, ch);
 }
 
 /* Tolerance of a piece's line: tol times |n|. */
@@ -1264,7 +1280,7 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
     } while (0)
     for (size_t e = 0, d = m - 1; e < m; d = e++) {
         chain *h = ch + e;
-        make_chain(g, xy + 2 * (size_t)ring[e], g[0], g[1], h);
+        chain_at(g, xy + 2 * (size_t)ring[e], h);
         double ub[2] = {0, 0}, u0, u1;
         if (h->np == 3) ub[0] = chain_u(h, h->bx[0], h->by[0]), ub[1] = chain_u(h, h->bx[1], h->by[1]);
         if (!on_chain(h, ub, cx[d], cy[d], tol, &u0) || !on_chain(h, ub, cx[e], cy[e], tol, &u1))
