@@ -1256,12 +1256,15 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
     chain ch[DUAL_MAX];
     double cx[DUAL_MAX], cy[DUAL_MAX];
     if (m < 3 || m > DUAL_MAX) return 0;
-    /* the centres first: a tie (a grid's sliding squares) fails here */
-    for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1) {
-        const double *p = xy + 2 * (size_t)ring[e], *q = xy + 2 * (size_t)ring[f];
-        if (!centre3(p[0] - g[0], p[1] - g[1], q[0] - g[0], q[1] - g[1], cx + e, cy + e))
-            return 0;
+    /* the ring relative to x_i, then the centres: a tie (a grid's sliding
+     * squares) fails here */
+    double rx[DUAL_MAX], ry[DUAL_MAX];
+    for (size_t e = 0; e < m; e++) {
+        const double *p = xy + 2 * (size_t)ring[e];
+        rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
     }
+    for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1)
+        if (!centre3(rx[e], ry[e], rx[f], ry[f], cx + e, cy + e)) return 0;
     /* the vertices as emit_if appends them, with the last one kept in
      * registers: the merge test then waits on no load */
     size_t nv = 0, cap = a->cap;
@@ -1315,11 +1318,6 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
     int ok = (okv[0] & okv[1] & okv[2] & okv[3]) != 0;
     long long turns = turnv[0] + turnv[1] + turnv[2] + turnv[3];
     if (!ok || turns != 1 || (!B->box && !inside_domain(B, a, g))) return 0;
-    double rx[DUAL_MAX], ry[DUAL_MAX];
-    for (size_t e = 0; e < m; e++) {
-        const double *p = xy + 2 * (size_t)ring[e];
-        rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
-    }
     return inside_all(B, a, ch, rx, ry, cx, cy, m, tol, box);
 }
 
