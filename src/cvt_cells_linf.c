@@ -71,10 +71,15 @@ typedef struct chain {
 static inline int sgn_diff(double a, double b) { return (a > b) - (a < b); }
 
 /* The bisector of a and b, owned by a, in coordinates relative to (ox, oy).
- * With (ox, oy) = (0, 0) the bends are the same bits for (a, b) and (b, a). */
-static void make_chain(const double *a, const double *b, double ox, double oy, chain *ch)
+ * With (ox, oy) = (0, 0) the bends are the same bits for (a, b) and (b, a).
+ * at_a: (ox, oy) is a itself, so a - (ox, oy) is +0 exactly (generators
+ * are finite), which the compiler may then fold (see chain_at). */
+static inline __attribute__((always_inline)) void chain_body(const double *a, const double *b,
+                                                             double ox, double oy, int at_a,
+                                                             chain *ch)
 {
-    double ax = a[0] - ox, ay = a[1] - oy, bx = b[0] - ox, by = b[1] - oy;
+    double ax = at_a ? 0.0 : a[0] - ox, ay = at_a ? 0.0 : a[1] - oy;
+    double bx = b[0] - ox, by = b[1] - oy;
     double mx = 0.5 * ax + 0.5 * bx, my = 0.5 * ay + 0.5 * by;
     int sx = sgn_diff(b[0], a[0]), sy = sgn_diff(b[1], a[1]);
     double fx = sx, fy = sy;
@@ -117,6 +122,17 @@ static void make_chain(const double *a, const double *b, double ox, double oy, c
     ch->sc[0] = ch->sc[2] = SQRT2, ch->sc[1] = 1.0;
 }
 
+static void make_chain(const double *a, const double *b, double ox, double oy, chain *ch)
+{
+    chain_body(a, b, ox, oy, 0, ch);
+}
+
+/* make_chain(g, b, g[0], g[1], ch) for the dual path, inlined. */
+static inline void chain_at(const double *g, const double *b, chain *ch)
+{
+    chain_body(g, b, g[0], g[1], 1, ch);
+}
+
 /* Tolerance of a piece's line: tol times |n|. */
 static inline double piece_tol(const chain *ch, int p, double tol)
 {
@@ -137,18 +153,24 @@ static inline void poly_reset(poly *o) { o->n = 0; }
 
 /* Appends (x, y) unless it lies within tol (both coordinates) of the last
  * vertex kept: the merge of near vertices, made as they come. */
-static inline void emit(poly *o, double x, double y, double tol)
+static inline void emit_if(poly *o, double x, double y, double tol, int want)
 {
     size_t n = o->n;
-    /* one branch, not two: with axis-parallel edges everywhere the x test
-     * alone is a coin toss for the branch predictor */
-    if (n && ((fabs(x - o->x[n - 1]) <= tol) & (fabs(y - o->y[n - 1]) <= tol))) return;
+    /* no branch on the merge (with axis-parallel edges everywhere it is a
+     * coin toss for the predictor): the vertex is written in any case and
+     * counted when kept; slot 0 stands in for the last one when there is
+     * none (and is not compared then) */
+    size_t l = n ? n - 1 : 0;
+    int keep = want & !((n != 0) & (fabs(x - o->x[l]) <= tol) & (fabs(y - o->y[l]) <= tol));
     if (n >= o->cap) {
-        o->overflow = 1;
+        o->overflow |= keep;
         return;
     }
-    o->x[n] = x, o->y[n] = y, o->n = n + 1;
+    o->x[n] = x, o->y[n] = y, o->n = n + (size_t)keep;
 }
+
+/* emit_if, when wanted: appends (x, y) when want is 1. */
+static inline void emit(poly *o, double x, double y, double tol) { emit_if(o, x, y, tol, 1); }
 
 /* Appends a vertex that follows the last one kept in the input polygon:
  * consecutive vertices of a finished polygon are more than tol apart in
@@ -755,7 +777,7 @@ static inline double linf(double dx, double dy)
 
 /* The two polygon buffers in the scratch arrays, and the class bytes of a
  * clip's input in c->cc_in (the L2 cells' flags, unused here). */
-static cvt_status halves(cvt_cells *c, poly *a, poly *b)
+static inline cvt_status halves(cvt_cells *c, poly *a, poly *b)
 {
     size_t half = c->cap_s / 2;
     if (half + 8 > c->cap_in) CVT_TRY(cvt_grow(c->alloc, (void **)&c->cc_in, &c->cap_in, half + 8, 1));
@@ -806,8 +828,9 @@ static inline size_t bucket_y(const grid *gr, double y)
 }
 
 /* The dual path takes fans of at most DUAL_MAX triangles (see dual_cell);
- * its polygon has at most 3 vertices a ring vertex. */
-enum { DUAL_MAX = 24, EB_MAX = 3 * DUAL_MAX + 4 };
+ * its polygon has at most 3 vertices a ring vertex, and one square a fan
+ * triangle (inside_all), padded to a multiple of 4. */
+enum { DUAL_MAX = 24, EB_MAX = DUAL_MAX + 4 };
 
 /* Per-build state of the cell construction. */
 typedef struct builder {
@@ -819,10 +842,11 @@ typedef struct builder {
     uint32_t *vmark; /* n_points + 1: the cell that last met the vertex */
     uint32_t *tmark; /* n_tri: the cell whose flood last queued the triangle */
     int box;         /* the domain is its bounding box */
-    /* the dual path's edge boxes of the current cell (neb = 0: none; see
-     * inside_all), padded to a multiple of 4 with empty boxes */
+    /* the squares of the dual polygon's centres, the current cell's (neb =
+     * 0: none; see inside_all), padded to a multiple of 4 with empty boxes */
     size_t neb;
     double ebx0[EB_MAX], ebx1[EB_MAX], eby0[EB_MAX], eby1[EB_MAX];
+    int oct_ok; /* the certificate's octagon is that of the polygon */
 } builder;
 
 /* Grid bucket counts above this send the certificate to the flood. */
@@ -872,6 +896,13 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     memcpy(bk, id, n * sizeof *bk);
     for (size_t k = 0; k < n; k++) {
         cvt_idx i = dt->order[k];
+        if (k + 16 < n) {
+            /* generator order is far from insertion order in memory */
+            cvt_idx f = dt->order[k + 16];
+            __builtin_prefetch(dt->dup_of + f);
+            __builtin_prefetch(bk + f);
+            __builtin_prefetch(xy + 2 * (size_t)f);
+        }
         if (dt->dup_of[i] != i) continue;
         size_t q = st[bk[i]]++;
         pts[2 * q] = xy[2 * (size_t)i], pts[2 * q + 1] = xy[2 * (size_t)i + 1];
@@ -883,11 +914,12 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     return CVT_OK;
 }
 
-/* 0 when (x, y) (relative to the generator) lies outside every edge box
- * of the dual polygon grown by 4 tol: then it is strictly farther than the
- * generator from every point of the polygon's boundary (inside_all says
- * why), so it takes nothing from the polygon (star-shaped), whatever the
- * tie rule, nor from the smaller polygons cuts make of it. */
+/* 0 when (x, y) (relative to the generator) lies outside every square of
+ * the dual polygon's centres grown by 4 tol: then it is strictly farther
+ * than the generator from every point of the polygon's boundary
+ * (inside_all says why), so it takes nothing from the polygon (star-
+ * shaped), whatever the tie rule, nor from the smaller polygons cuts make
+ * of it. */
 static inline int near_edges(const builder *B, double x, double y)
 {
     const double t4 = 4 * B->tol;
@@ -903,24 +935,36 @@ static inline int near_edges(const builder *B, double x, double y)
  * of a polygon holding it) shows that j takes nothing.  *cut says if the
  * polygon may have changed. */
 static inline cvt_status cut_by(builder *B, poly *a, poly *b, const double *g, const double *xj,
-                                const octagon *o, int *cut)
+                                octagon *o, int *cut)
 {
     chain ch;
     *cut = 0;
     if (o && B->neb && !near_edges(B, xj[0] - g[0], xj[1] - g[1])) return CVT_OK;
     make_chain(g, xj, g[0], g[1], &ch);
+    if (o && !B->oct_ok) octagon_of(a, o), B->oct_ok = 1;
     if (o && octagon_inside(o, &ch, B->tol)) return CVT_OK;
     CVT_TRY(room_for_cut(B->c, a, b));
     *cut = clip_dominance(a, b, &ch, B->tol, o == NULL);
     return CVT_OK;
 }
 
+/* 1 when j is among l[0..m], read eight at a time up to the block that
+ * holds l[m]: l[m..m + 8) must be readable and hold no id to be found but
+ * the generator's own (cell_of pads the ring so, with its generator, which
+ * is then found too). */
+typedef uint32_t v8u __attribute__((vector_size(32)));
+
 static inline int in_list(const cvt_idx *l, size_t m, cvt_idx j)
 {
-    /* no early exit: the ring is short, the exit a misprediction */
-    int f = 0;
-    for (size_t e = 0; e < m; e++) f |= l[e] == j;
-    return f;
+    v8u f = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (size_t e = 0; e <= m; e += 8) {
+        v8u v;
+        memcpy(&v, l + e, sizeof v);
+        f |= (v8u)(v == j);
+    }
+    v4l g;
+    memcpy(&g, &f, sizeof g);
+    return ((g[0] | g[1]) | (g[2] | g[3])) != 0;
 }
 
 /* The certificate by a flood over the triangulation, for cells whose
@@ -1057,7 +1101,9 @@ static inline int on_chain(const chain *ch, const double *ub, double x, double y
                            double *u)
 {
     double uu = chain_u(ch, x, y);
-    int p = ch->np == 3 ? (uu < ub[0] ? 0 : uu > ub[1] ? 2 : 1) : 0;
+    /* the piece, without branches (ub[0] <= ub[1]: the bends come in
+     * counter-clockwise order) */
+    int p = (ch->np == 3) * ((uu >= ub[0]) + (uu > ub[1]));
     *u = uu;
     return fabs(ch->nx[p] * x + ch->ny[p] * y - ch->c[p]) <= piece_tol(ch, p, tol);
 }
@@ -1079,44 +1125,61 @@ static int centre3(double px, double py, double qx, double qy, double *cx, doubl
         *cx = 0.5 * x0 + 0.5 * x1, *cy = 0.5 * y0 + 0.5 * y1;
         return 1;
     }
-    /* in the wide direction the one point strictly between the extremes
-     * (the origin being the third); its other coordinate, on a side */
-    double m;
-    if (w > h) {
-        if (px > x0 && px < x1) m = py;
-        else if (qx > x0 && qx < x1) m = qy;
-        else if (x0 < 0 && x1 > 0) m = 0;
-        else return 0;
-        *cx = 0.5 * x0 + 0.5 * x1;
-        if (m == y1) *cy = y1 - 0.5 * w;
-        else if (m == y0) *cy = y0 + 0.5 * w;
-        else return 0;
-        return 1;
-    }
-    if (py > y0 && py < y1) m = px;
-    else if (qy > y0 && qy < y1) m = qx;
-    else if (y0 < 0 && y1 > 0) m = 0;
-    else return 0;
-    *cy = 0.5 * y0 + 0.5 * y1;
-    if (m == x1) *cx = x1 - 0.5 * h;
-    else if (m == x0) *cx = x0 + 0.5 * h;
-    else return 0;
-    return 1;
+    /* in the wide direction A (the other one B) the one point strictly
+     * between the extremes (p first, then q, then the origin); its B
+     * coordinate m, on a side (the far one first).  Which case comes is a
+     * coin toss for the branch predictor, so the choices index small
+     * arrays instead of branching. */
+    const double P[2][3] = {{px, qx, 0.0}, {py, qy, 0.0}};
+    const double lo[2] = {x0, y0}, hi[2] = {x1, y1};
+    int B = w > h, A = !B;
+    double a0 = lo[A], a1 = hi[A], b0 = lo[B], b1 = hi[B];
+    int mp = (P[A][0] > a0) & (P[A][0] < a1), mq = (P[A][1] > a0) & (P[A][1] < a1);
+    int mo = (a0 < 0) & (a1 > 0);
+    double m = P[B][(1 - mp) * (2 - mq)];
+    double s = 0.5 * (a1 - a0);
+    int top = m == b1, bot = m == b0;
+    const double side[2] = {b0 + s, b1 - s};
+    double C[2];
+    C[A] = 0.5 * a0 + 0.5 * a1, C[B] = side[top];
+    *cx = C[0], *cy = C[1];
+    return (mp | mq | mo) & (top | bot);
 }
 
 /* P inside every D_{i,j_e}.  A chain of one piece (aligned or diagonal
  * pair, the tie rule's line) is a half-plane: every vertex inside it.  For
  * the others D_{i,j} = { y : |y| <= |y - x_j| } (no ties: the equidistant
- * set is the chain), so an edge y0 y1 of P is inside when x_j is strictly
- * inside none of the squares S(y) = { z : |z - y| < |y| } of its points.
- * |y| is convex along the edge (a norm), so S(y0 + t (y1 - y0)) lies in
- * (1 - t) S(y0) + t S(y1) (Minkowski sums of one convex square): the
- * squares of the edge lie in the convex hull of the two end squares, and
- * x_j outside their bounding box (up to 4 tol) is enough.  The boxes are
- * kept in B for the certificate (near_edges).  rx, ry: the ring, relative
- * to x_i. */
+ * set is the chain), so P is inside when x_j is strictly inside none of the
+ * squares S(y) = { z : |z - y| < |y| } of the points y of its boundary (a
+ * ray from the origin leaves D_{i,j} once, so a boundary inside D_{i,j}
+ * holds P inside).  Those squares are covered by the m squares of the
+ * centres c_e alone:
+ *   - the edges of P from c_{e-1} to c_e walk the bisector of i and j_e,
+ *     and every y on a bisector of i and j has both on the boundary of its
+ *     square;
+ *   - along a 45-degree piece (a ray, or the line of a diagonal pair on
+ *     either side of the midpoint) the centre moves at 45 degrees and |y|
+ *     grows at the same rate away from the bend (the midpoint): the
+ *     squares share a corner and are nested, the larger the farther;
+ *   - along an axis-parallel piece (the middle piece, or the tie rule's
+ *     line within half the pair's distance of the midpoint) |y| is
+ *     constant and the squares are translates by less than their side (by
+ *     | |dx| - |dy| | < max(|dx|, |dy|)), whose union is that of the two end
+ *     squares (for the tie rule's line, by exactly the side: the closed
+ *     ones, and the tests below are closed up to 4 tol); beyond that the
+ *     tie rule's line is a 45-degree-like case: nested squares, one side
+ *     fixed;
+ * so the squares of a piece are covered by those of its two ends, the
+ * square of a bend by that of the centre beyond it on the longer piece
+ * (the ray), and the squares of an edge of P by S(c_{e-1}) u S(c_e).
+ * P's computed vertices are within tol of the exact chains (on_chain), so
+ * the squares move by at most 2 tol; tests are made up to 4 tol.  The
+ * squares' boxes are kept in B for the certificate (near_edges), and their
+ * bounding box, grown by 4 tol, is the certificate's danger box *box.
+ * rx, ry: the ring, cx, cy: the centres, all relative to x_i. */
 static int inside_all(builder *B, const poly *a, const chain *ch, const double *rx,
-                      const double *ry, size_t m, double tol)
+                      const double *ry, const double *cx, const double *cy, size_t m,
+                      double tol, double box[4])
 {
     size_t n = a->n;
     const double *X = a->x, *Y = a->y;
@@ -1132,17 +1195,18 @@ static int inside_all(builder *B, const poly *a, const chain *ch, const double *
         for (size_t q = 0; q < n; q++)
             if (nx * X[q] + ny * Y[q] - c > tl) return 0;
     }
-    /* the edge boxes, kept for the certificate (near_edges) */
-    double x0 = X[n - 1], y0 = Y[n - 1], r0 = linf(x0, y0);
-    for (size_t q = 0; q < n; q++) {
-        double x1 = X[q], y1 = Y[q], r1 = linf(x1, y1);
-        B->ebx0[q] = x0 - r0 < x1 - r1 ? x0 - r0 : x1 - r1;
-        B->ebx1[q] = x0 + r0 > x1 + r1 ? x0 + r0 : x1 + r1;
-        B->eby0[q] = y0 - r0 < y1 - r1 ? y0 - r0 : y1 - r1;
-        B->eby1[q] = y0 + r0 > y1 + r1 ? y0 + r0 : y1 + r1;
-        x0 = x1, y0 = y1, r0 = r1;
+    /* the squares of the centres, kept for the certificate (near_edges) */
+    double bx0 = 0, bx1 = 0, by0 = 0, by1 = 0;
+    for (size_t e = 0; e < m; e++) {
+        double r = linf(cx[e], cy[e]);
+        double l = cx[e] - r, h = cx[e] + r, d = cy[e] - r, u = cy[e] + r;
+        B->ebx0[e] = l, B->ebx1[e] = h, B->eby0[e] = d, B->eby1[e] = u;
+        bx0 = l < bx0 ? l : bx0, bx1 = h > bx1 ? h : bx1;
+        by0 = d < by0 ? d : by0, by1 = u > by1 ? u : by1;
     }
-    size_t nb = n;
+    const double t4 = 4 * tol;
+    box[0] = bx0 - t4, box[1] = bx1 + t4, box[2] = by0 - t4, box[3] = by1 + t4;
+    size_t nb = m;
     for (; nb % 4; nb++) B->ebx0[nb] = B->eby0[nb] = INFINITY, B->ebx1[nb] = B->eby1[nb] = -INFINITY;
     if (k == 0) {
         B->neb = nb;
@@ -1151,8 +1215,7 @@ static int inside_all(builder *B, const poly *a, const chain *ch, const double *
     /* four ring vertices at a time; the padding lies outside every box */
     for (; k % 4; k++) jx[k] = INFINITY, jy[k] = INFINITY;
     v4l bad = {0, 0, 0, 0};
-    const double t4 = 4 * tol;
-    for (size_t q = 0; q < n; q++) {
+    for (size_t q = 0; q < m; q++) {
         double lx = B->ebx0[q] + t4, hx = B->ebx1[q] - t4;
         double ly = B->eby0[q] + t4, hy = B->eby1[q] - t4;
         for (size_t e = 0; e < k; e += 4) {
@@ -1186,57 +1249,76 @@ static int inside_domain(const builder *B, const poly *a, const double *g)
  * into *a, checked; 1 when it is D_{i,j_0} n .. n D_{i,j_{m-1}} (see the
  * comment above), 0 when the clipping must make the cell. */
 static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
-                     octagon *o)
+                     double box[4])
 {
     const double *xy = B->dt->xy;
     const double tol = B->tol;
     chain ch[DUAL_MAX];
     double cx[DUAL_MAX], cy[DUAL_MAX];
     if (m < 3 || m > DUAL_MAX) return 0;
-    /* the centres first: a tie (a grid's sliding squares) fails here */
-    for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1) {
-        const double *p = xy + 2 * (size_t)ring[e], *q = xy + 2 * (size_t)ring[f];
-        if (!centre3(p[0] - g[0], p[1] - g[1], q[0] - g[0], q[1] - g[1], cx + e, cy + e))
-            return 0;
-    }
-    poly_reset(a);
-    for (size_t e = 0, d = m - 1; e < m; d = e++) {
-        chain *h = ch + e;
-        make_chain(g, xy + 2 * (size_t)ring[e], g[0], g[1], h);
-        double ub[2] = {0, 0}, u0, u1;
-        if (h->np == 3) ub[0] = chain_u(h, h->bx[0], h->by[0]), ub[1] = chain_u(h, h->bx[1], h->by[1]);
-        if (!on_chain(h, ub, cx[d], cy[d], tol, &u0) || !on_chain(h, ub, cx[e], cy[e], tol, &u1))
-            return 0;
-        if (u0 > u1 + tol) return 0;
-        emit(a, cx[d], cy[d], tol);
-        for (int k = 0; k + 1 < h->np; k++)
-            if (ub[k] > u0 && ub[k] < u1) emit(a, h->bx[k], h->by[k], tol);
-    }
-    finish(a, tol);
-    size_t n = a->n;
-    if (n < 3 || a->overflow) return 0;
-    /* star-shaped: every edge counter-clockwise, one turn; and (a box
-     * domain) strictly inside the domain */
-    int turns = 0, ok = 1;
-    const cvt_domain *dom = B->dom;
-    double x0 = dom->xmin - g[0] + tol, x1 = dom->xmax - g[0] - tol;
-    double y0 = dom->ymin - g[1] + tol, y1 = dom->ymax - g[1] - tol;
-    double px = a->x[n - 1], py = a->y[n - 1];
-    for (size_t q = 0; q < n; q++) {
-        double x = a->x[q], y = a->y[q];
-        ok &= (px * y - py * x > 0) & (x > x0) & (x < x1) & (y > y0) & (y < y1);
-        turns += (py < 0) & (y >= 0);
-        px = x, py = y;
-    }
-    if (!ok || turns != 1 || (!B->box && !inside_domain(B, a, g))) return 0;
+    /* the ring relative to x_i, then the centres: a tie (a grid's sliding
+     * squares) fails here */
     double rx[DUAL_MAX], ry[DUAL_MAX];
     for (size_t e = 0; e < m; e++) {
         const double *p = xy + 2 * (size_t)ring[e];
         rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
     }
-    if (!inside_all(B, a, ch, rx, ry, m, tol)) return 0;
-    octagon_of(a, o);
-    return 1;
+    for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1)
+        if (!centre3(rx[e], ry[e], rx[f], ry[f], cx + e, cy + e)) return 0;
+    /* the vertices as emit_if appends them, with the last one kept in
+     * registers: the merge test then waits on no load */
+    size_t nv = 0, cap = a->cap;
+    double lx = 0, ly = 0;
+    int over = 0;
+#define DUAL_EMIT(X_, Y_, WANT_)                                                              \
+    do {                                                                                      \
+        double x_ = (X_), y_ = (Y_);                                                          \
+        int keep_ = (WANT_) & !((nv != 0) & (fabs(x_ - lx) <= tol) & (fabs(y_ - ly) <= tol)); \
+        if (nv >= cap) {                                                                      \
+            over |= keep_;                                                                    \
+        } else {                                                                              \
+            a->x[nv] = x_, a->y[nv] = y_, nv += (size_t)keep_;                                \
+            lx = keep_ ? x_ : lx, ly = keep_ ? y_ : ly;                                       \
+        }                                                                                     \
+    } while (0)
+    for (size_t e = 0, d = m - 1; e < m; d = e++) {
+        chain *h = ch + e;
+        chain_at(g, xy + 2 * (size_t)ring[e], h);
+        double ub[2] = {0, 0}, u0, u1;
+        if (h->np == 3) ub[0] = chain_u(h, h->bx[0], h->by[0]), ub[1] = chain_u(h, h->bx[1], h->by[1]);
+        if (!on_chain(h, ub, cx[d], cy[d], tol, &u0) || !on_chain(h, ub, cx[e], cy[e], tol, &u1))
+            return 0;
+        if (u0 > u1 + tol) return 0;
+        DUAL_EMIT(cx[d], cy[d], 1);
+        for (int k = 0; k + 1 < h->np; k++)
+            DUAL_EMIT(h->bx[k], h->by[k], (ub[k] > u0) & (ub[k] < u1));
+    }
+#undef DUAL_EMIT
+    a->n = nv, a->overflow |= over;
+    finish(a, tol);
+    size_t n = a->n;
+    if (n < 3 || a->overflow || n + 4 > a->cap) return 0;
+    /* star-shaped: every edge counter-clockwise, one turn; and (a box
+     * domain) strictly inside the domain.  Edges (q, q + 1), four at a
+     * time, with vertex n a copy of vertex 0 (the buffers run far past
+     * the polygon; lanes past n are masked) */
+    const cvt_domain *dom = B->dom;
+    const double x0 = dom->xmin - g[0] + tol, x1 = dom->xmax - g[0] - tol;
+    const double y0 = dom->ymin - g[1] + tol, y1 = dom->ymax - g[1] - tol;
+    double *X = a->x, *Y = a->y;
+    X[n] = X[0], Y[n] = Y[0];
+    v4l okv = {-1, -1, -1, -1}, turnv = {0, 0, 0, 0};
+    const v4l lane = {0, 1, 2, 3};
+    for (size_t q = 0; q < n; q += 4) {
+        v4d px = load4(X + q), py = load4(Y + q), x = load4(X + q + 1), y = load4(Y + q + 1);
+        v4l live = lane + (long long)q < (long long)n;
+        okv &= ((px * y - py * x > 0) & (x > x0) & (x < x1) & (y > y0) & (y < y1)) | ~live;
+        turnv += (py < 0) & (y >= 0) & live & 1;
+    }
+    int ok = (okv[0] & okv[1] & okv[2] & okv[3]) != 0;
+    long long turns = turnv[0] + turnv[1] + turnv[2] + turnv[3];
+    if (!ok || turns != 1 || (!B->box && !inside_domain(B, a, g))) return 0;
+    return inside_all(B, a, ch, rx, ry, cx, cy, m, tol, box);
 }
 
 /* The cell of generator i (stamp s: its place in the order cells are made,
@@ -1246,10 +1328,19 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
  *    pass, else the domain clipped by the ring (ring_cut).  Either way the
  *    polygon is the domain cut by D_ij for every j of the ring.
  * 2. The certificate: every generator that can take a part of the polygon
- *    lies in its danger box (danger_box, inside the square of radius 2R);
+ *    lies in its danger box (danger_box, inside the square of radius 2R;
+ *    for a dual polygon the box of its centres' squares, inside_all);
  *    those the grid holds there, outside the 1-ring, are tested (the dual
- *    polygon's edge boxes, near_edges, then the octagon) and cut by.  Where the grid is too coarse for the local
- *    density the flood over the triangulation does the same.
+ *    polygon's squares, near_edges, then the octagon) and cut by.  Where
+ *    the grid is too coarse for the local density the flood over the
+ *    triangulation does the same.
+ *    A dual polygon needs the certificate too: its checks prove it is the
+ *    cut by the ring, and a farther generator takes a part of it exactly
+ *    when it lies in one of the fan triangles' circumsquares (inside_all:
+ *    those squares cover the squares of the boundary's points), that is
+ *    when the fan is not L-inf Delaunay.  Nothing local rules that out,
+ *    and the triangulation does not promise it on every input, so the
+ *    scan stays; near_edges keeps its cost to the points it finds.
  *
  * Why the flood finds every vertex in the box Q: Q meets the convex hull
  * in a convex set holding x_i.  A vertex v in Q is joined to x_i by a
@@ -1279,33 +1370,45 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     int closed = 1;
     do {
         const cvt_idx *v = tv + 3 * (size_t)t;
-        int k = v[0] == i ? 0 : v[1] == i ? 1 : v[2] == i ? 2 : -1;
-        CVT_ASSERT(k >= 0 && m <= limit);
+        /* i's corner k without a branch (which one is a coin toss), and
+         * the next one, NXT(k) = 1 + [k == 1] - [k == 2] */
+        int e1 = v[1] == i, e2 = v[2] == i;
+        CVT_ASSERT(((v[0] == i) | e1 | e2) && m <= limit);
+        int nk = 1 + e1 - e2;
         if (t < nt) seed = t;
         else closed = 0;
-        cvt_idx j = v[NXT(k)];
+        cvt_idx j = v[nk];
         if (j != inf) {
             if (m + 1 >= c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
             c->fan[m++] = j;
         }
-        t = ta[3 * (size_t)t + NXT(k)];
+        t = ta[3 * (size_t)t + nk];
     } while (t != t0);
     CVT_ASSERT(seed != CVT_NONE);
+    /* the ring padded with i (in_list) */
+    if (m + 8 > c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
+    for (size_t e = m; e < m + 8; e++) c->fan[e] = i;
     size_t nd = dom->loop_start[1];
-    CVT_TRY(cvt_cells_reserve_scratch(c, (nd > 3 * m ? nd : 3 * m) + 64));
+    size_t ms = (nd > 3 * m ? nd : 3 * m) + 64;
+    /* cvt_cells_reserve_scratch's own test, made here: it rarely grows */
+    if (2 * (2 * ms + 8) > c->cap_s || ms + 8 > c->cap_fan)
+        CVT_TRY(cvt_cells_reserve_scratch(c, ms));
     poly a, b;
     CVT_TRY(halves(c, &a, &b));
     int cut;
     octagon o;
-    B->neb = 0;
-    if (!(closed && dual_cell(B, g, c->fan, m, &a, &o))) {
+    double box[4];
+    B->neb = 0, B->oct_ok = 0;
+    if (!(closed && dual_cell(B, g, c->fan, m, &a, box))) {
+        B->neb = 0;
         CVT_TRY(ring_cut(B, g, m, &a, &b));
         octagon_of(&a, &o);
+        danger_box(&o, 4 * tol, box);
+        B->oct_ok = 1;
     }
 
-    /* the certificate */
-    double box[4];
-    danger_box(&o, 4 * tol, box);
+    /* the certificate (the octagon of a dual polygon is made when a
+     * candidate needs it) */
     const grid *gr = &B->gr;
     size_t bx0 = bucket_x(gr, gx + box[0]), bx1 = bucket_x(gr, gx + box[1]);
     size_t by0 = bucket_y(gr, gy + box[2]), by1 = bucket_y(gr, gy + box[3]);
@@ -1332,21 +1435,44 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
             size_t q = cand[e];
             double dx = gr->xy[2 * q] - gx, dy = gr->xy[2 * q + 1] - gy;
             if (dx < box[0] || dx > box[1] || dy < box[2] || dy > box[3]) continue;
+            /* the ring and i (nearly all the candidates: the ring's
+             * vertices lie on the dual polygon's squares) first */
             cvt_idx j = gr->id[q];
-            if (j == i || in_list(c->fan, m, j)) continue;
+            if (in_list(c->fan, m, j)) continue;
             CVT_TRY(cut_by(B, &a, &b, g, gr->xy + 2 * q, &o, &cut));
             if (cut) octagon_of(&a, &o), danger_box(&o, 4 * tol, box);
         }
     }
 
     CVT_ASSERT(!a.overflow && a.n >= 3);
-    CVT_TRY(cvt_cells_reserve_vertices(c, *cur, a.n));
-    for (size_t q = 0; q < a.n; q++) {
-        c->vx[*cur + q] = a.x[q] + gx;
-        c->vy[*cur + q] = a.y[q] + gy;
+    if (*cur + a.n > c->cap_v) CVT_TRY(cvt_cells_reserve_vertices(c, *cur, a.n));
+    double *ox = c->vx + *cur, *oy = c->vy + *cur;
+    size_t q = 0;
+    for (; q + 4 <= a.n; q += 4) {
+        v4d x = load4(a.x + q) + gx, y = load4(a.y + q) + gy;
+        memcpy(ox + q, &x, sizeof x);
+        memcpy(oy + q, &y, sizeof y);
     }
+    for (; q < a.n; q++) ox[q] = a.x[q] + gx, oy[q] = a.y[q] + gy;
     *cur += a.n;
     return CVT_OK;
+}
+
+/* dst[0..m) = src[0..m), m >= 3 (a cell), as blocks of four with the last
+ * one overlapping the one before (a library call costs more for a few
+ * doubles); nothing outside [0, m) is read or written. */
+static inline void copy_cell(double *dst, const double *src, size_t m)
+{
+    if (m < 4) {
+        for (size_t q = 0; q < m; q++) dst[q] = src[q];
+        return;
+    }
+    for (size_t q = 0; q + 4 < m; q += 4) {
+        v4d v = load4(src + q);
+        memcpy(dst + q, &v, sizeof v);
+    }
+    v4d v = load4(src + m - 4);
+    memcpy(dst + m - 4, &v, sizeof v);
 }
 
 cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
@@ -1411,11 +1537,19 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
         pos += k;
     }
     for (size_t k = 0, src = 0; k < n; k++) {
+        if (k + 16 < n) {
+            /* the places of the cells to come are far apart: asked for
+             * ahead (the offset a few cells earlier still) */
+            size_t f = c->start[dt->order[k + 16]];
+            __builtin_prefetch(c->sx + f, 1);
+            __builtin_prefetch(c->sy + f, 1);
+            __builtin_prefetch(c->start + dt->order[k + 32 < n ? k + 32 : k]);
+        }
         size_t m = count[k];
         if (!m) continue;
         size_t dst = c->start[dt->order[k]];
-        memcpy(c->sx + dst, c->vx + src, m * sizeof(double));
-        memcpy(c->sy + dst, c->vy + src, m * sizeof(double));
+        copy_cell(c->sx + dst, c->vx + src, m);
+        copy_cell(c->sy + dst, c->vy + src, m);
         src += m;
     }
     c->start[n] = (cvt_idx)pos;
