@@ -169,6 +169,25 @@ static cvt_status clip_cell(const cvt_dt *dt, const cvt_domain *dom, cvt_idx i,
 static cvt_status fill_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
                           double tol, int direct);
 
+/* Are the generators numbered along a space-filling curve, or something as
+ * local?  The mean step between consecutive generators is then about the
+ * mean spacing, sqrt(area / n); in a random numbering it is about a third of
+ * the extent, sqrt(n) times more.  The threshold, 8 spacings, sits far from
+ * both (a Hilbert numbering gives 1-2). */
+static int coherent(const double *xy, size_t n)
+{
+    if (n < 2) return 1;
+    double x0 = xy[0], x1 = xy[0], y0 = xy[1], y1 = xy[1], walk = 0;
+    for (size_t i = 1; i < n; i++) {
+        const double x = xy[2 * i], y = xy[2 * i + 1];
+        walk += fabs(x - xy[2 * i - 2]) + fabs(y - xy[2 * i - 1]);
+        x0 = x < x0 ? x : x0, x1 = x > x1 ? x : x1;
+        y0 = y < y0 ? y : y0, y1 = y > y1 ? y : y1;
+    }
+    double spacing = sqrt((x1 - x0) * (y1 - y0) / (double)n);
+    return walk < 8.0 * spacing * (double)(n - 1);
+}
+
 static cvt_status build_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
                            double tol)
 {
@@ -188,15 +207,16 @@ static cvt_status build_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c
         c->cc[2 * t] = x, c->cc[2 * t + 1] = y;
         c->cc_in[t] = (unsigned char)in_convex(c->edges, nd, x, y, tol);
     }
-    /* Cells are computed in the triangulation's insertion (Hilbert) order,
-     * where neighbouring cells share triangles in cache, and then put in
-     * generator order.  On randomly numbered input this is ~4x faster at
-     * 1e6 points than walking the generators in their own order; when the
-     * generators are already in that order (the Lloyd engine renumbers
-     * them so) the cells are written in place. */
+    /* Cells are computed in the triangulation's insertion order, whose
+     * rounds each follow a Hilbert curve, so neighbouring cells share
+     * triangles in cache, and then put in generator order.  On randomly
+     * numbered input this is ~4x faster at 1e6 points than walking the
+     * generators in their own order; when the generators are themselves
+     * numbered along a curve (the Lloyd engine renumbers them so, see
+     * coherent) their own order is as good, and the cells are written in
+     * place. */
     const cvt_idx *ord = dt->order;
-    int direct = 1;
-    for (size_t k = 0; k < n && direct; k++) direct = ord[k] == k;
+    int direct = coherent(dt->xy, n);
     if (!direct) {
         if (n + 1 > c->cap_ts)
             CVT_TRY(cvt_grow(c->alloc, (void **)&c->tstart, &c->cap_ts, n + 1, sizeof(cvt_idx)));
@@ -230,9 +250,9 @@ static cvt_status build_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c
     return CVT_OK;
 }
 
-/* The cells one by one, in insertion order (position k is generator
- * ord[k]); with `direct` ord is the identity and start[] is filled,
- * otherwise tstart[k]. */
+/* The cells one by one: with `direct` in generator order, into start[];
+ * otherwise in insertion order (position k is generator dt->order[k]), into
+ * tstart[]. */
 static cvt_status fill_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
                           double tol, int direct)
 {
@@ -242,7 +262,7 @@ static cvt_status fill_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
     size_t cur = 0;
     c->n_clipped = 0;
     for (size_t k = 0; k < n; k++) {
-        size_t i = dt->order[k];
+        size_t i = direct ? k : dt->order[k];
         starts[k] = (cvt_idx)cur;
         if (dt->dup_of[i] != i) continue;
         int ghost;
