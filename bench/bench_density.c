@@ -128,6 +128,10 @@ int main(int argc, char **argv)
         {"heavy (exp, sin, cos)", HEAVY, CVT_FIELD_DENSITY, heavy_c},
     };
     static const size_t blocks[] = {64, 256};
+    printf("## Density evaluation: block stack machine vs compiled C (bench_density)\n\n"
+           "Nanoseconds per point, the expression compiled by cvt (`machine`) against the "
+           "same\nexpression written in C and compiled by gcc (`C`), in blocks of 64 and 256 "
+           "points.\n\n```\n");
     printf("%-28s %6s %10s %10s %7s\n", "expression", "block", "machine",
            "C", "ratio");
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
@@ -155,6 +159,7 @@ int main(int argc, char **argv)
         }
         cvt_density_delete(d);
     }
+    printf("```\n\n");
     free(px);
     free(py);
     free(out);
