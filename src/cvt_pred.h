@@ -144,42 +144,85 @@ static inline int cvt_incircle_sos(const double *a, const double *b,
 
 /* The decisive cases of the L-infinity conflict test, inline (the
  * triangulation calls it about twenty times a point): +1 or -1 when they
- * settle cvt_insquare's answer, 0 otherwise (never a wrong sign).  With B the
- * bounding box of (a, b, c), W x H its extents and R the conflict region
- * (cvt_pred_linf.c, sections 1 and 2): R contains B, so d strictly inside B
- * conflicts.  R spans exactly [xmin, xmax] in x when W >= H, and never
- * reaches beyond [xmax - L, xmin + L], L = max(W, H); the same holds in y.
- * So d strictly outside B in x is outside R when W > H, or when its distance
- * to the far side exceeds H; strictly outside in both x and y, it is always
- * outside.  Exactness: rounding to nearest is monotone, so fl(X) > fl(Y)
- * for two differences of doubles implies X > Y (through overflow, too); the
- * filter compares only coordinates and such rounded differences.  Inputs
- * must be finite. */
-/* Part of cvt_insquare_filter: d strictly beyond B along axis u only (on
- * the low side when low), the extent along the other axis v certainly the
- * longer one, L its rounded value, g the rounded distance from d to B's far
- * side along u, g <= L.  R is B grown along u to length L, away from the
- * side that holds the v-middle point of the triple (section 1 (U)), or B
- * itself when there is no such point or it lies inside B (S and N). */
-static inline int cvt_insquare_beside_(const double *a, const double *b,
-                                       const double *c, const double *d,
-                                       int u, int low, double umin,
-                                       double umax, double vmin, double vmax,
-                                       double g, double L)
+ * settle cvt_insquare's answer, 0 otherwise (never a wrong sign).
+ *
+ * With B = [xmin, xmax] x [ymin, ymax] the bounding box of (a, b, c), W x H
+ * its extents and L = max(W, H), the conflict region R (cvt_pred_linf.c,
+ * sections 1 and 2) is B, or B grown across its shorter axis to length L,
+ * away from the side line of B that holds the point lying strictly between
+ * the other two along the longer axis (section 1 (U)).  So each side of R
+ * is a comparison of an extent with the distance from d to the opposite
+ * side line of B: d is inside R's low side in x when xmax - dx is less than
+ * R's width, W for a plain side (that is dx > xmin) and L for a grown one.
+ * Every decision compares one of W and H with one of xmax - dx, dx - xmin,
+ * ymax - dy and dy - ymin.
+ *
+ * Exactness: rounding to nearest is monotone, so fl(X) > fl(Y) for two
+ * differences of doubles implies X > Y (through overflow, too); equal
+ * rounded values decide nothing (0).  Which extent a side takes depends on
+ * W against H, compared rounded: where fl(W) = fl(H), both choices are the
+ * same double, and the comparison is exact whichever of W and H the side
+ * really takes.  Inputs must be finite.
+ *
+ * Branches: whether d conflicts is a coin toss for the branch predictor, so
+ * the common cases are settled without one: d strictly inside B (+1), and d
+ * further than L from a far side line of B (-1; this holds whenever d lies
+ * outside B along both axes or along the longer one).  Only d beside B
+ * across its shorter axis, or on B's boundary, takes a branch, to the
+ * classification of the triple, which has no branches either.  The lanes
+ * of the vectors below are (x, y). */
+#if defined(__SSE2__) && !defined(CVT_PRED_SCALAR)
+#include <emmintrin.h>
+
+/* The classification of (a, b, c) for cvt_insquare_filter_v_: for each axis,
+ * whether a point lies on the high side line (hi) or the low one (lo) of
+ * that axis and strictly between the side lines of the other axis.  Lane x
+ * of *on_hi: x = xmax and ymin < y < ymax; lane y: y = ymax and
+ * xmin < x < xmax. */
+static inline CVT_PRED_INLINE void cvt_insquare_side_(__m128d p, __m128d lo, __m128d hi,
+                                                      __m128d *on_lo, __m128d *on_hi)
 {
-    const int v = 1 - u;
-    const double *m = a[v] > vmin && a[v] < vmax   ? a
-                      : b[v] > vmin && b[v] < vmax ? b
-                      : c[v] > vmin && c[v] < vmax ? c
-                                                   : NULL;
-    if (!m) return -1;
-    /* m on the high side: R = [umax - L, umax] along u; the low side only
-     * when m is not on the high one as well (cvt_pred_linf.c, classify) */
-    int grows_low = m[u] == umax, grows_high = !grows_low && m[u] == umin;
-    if (low ? !grows_low : !grows_high) return -1;
-    if (!(g < L)) return 0; /* on R's boundary, or too close to tell */
-    return d[v] > vmin && d[v] < vmax ? 1 : 0;
+    __m128d eq_lo = _mm_cmpeq_pd(p, lo), eq_hi = _mm_cmpeq_pd(p, hi);
+    __m128d end = _mm_or_pd(eq_lo, eq_hi);
+    end = _mm_shuffle_pd(end, end, 1); /* (y at an end, x at an end) */
+    *on_lo = _mm_or_pd(*on_lo, _mm_andnot_pd(end, eq_lo));
+    *on_hi = _mm_or_pd(*on_hi, _mm_andnot_pd(end, eq_hi));
 }
+
+/* The filter on points a, b, c, d loaded as (x, y), with the box of the
+ * triple as lo = (xmin, ymin), hi = (xmax, ymax). */
+static inline CVT_PRED_INLINE int cvt_insquare_filter_v_(__m128d pa, __m128d pb, __m128d pc,
+                                                         __m128d lo, __m128d hi, __m128d pd)
+{
+    __m128d far_hi = _mm_sub_pd(hi, pd); /* xmax - dx, ymax - dy: low sides */
+    __m128d far_lo = _mm_sub_pd(pd, lo); /* dx - xmin, dy - ymin: high sides */
+    __m128d e = _mm_sub_pd(hi, lo);      /* (W, H) */
+    __m128d es = _mm_shuffle_pd(e, e, 1); /* (H, W) */
+    __m128d l = _mm_max_pd(e, es);
+    int in = _mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(pd, lo), _mm_cmplt_pd(pd, hi))) == 3;
+    int out = _mm_movemask_pd(_mm_or_pd(_mm_cmplt_pd(l, far_hi), _mm_cmplt_pd(l, far_lo))) != 0;
+    if (CVT_PRED_LIKELY(in | out)) return in - out;
+    __m128d on_lo = _mm_setzero_pd(), on_hi = _mm_setzero_pd();
+    cvt_insquare_side_(pa, lo, hi, &on_lo, &on_hi);
+    cvt_insquare_side_(pb, lo, hi, &on_lo, &on_hi);
+    cvt_insquare_side_(pc, lo, hi, &on_lo, &on_hi);
+    /* lane x: H > W, lane y: W > H, so that lane x of on_hi & across is
+     * "the triple is tall and its y-middle point is on x = xmax": R's low
+     * side in x moves out to xmax - H.  A high side grows only when the low
+     * one does not (section 1: the middle point is tested on the high line
+     * first; both hold only for a flat triple). */
+    __m128d across = _mm_cmpgt_pd(es, e);
+    __m128d grow_lo = _mm_and_pd(on_hi, across);
+    __m128d grow_hi = _mm_andnot_pd(on_hi, _mm_and_pd(on_lo, across));
+    __m128d ext_lo = _mm_or_pd(_mm_and_pd(grow_lo, es), _mm_andnot_pd(grow_lo, e));
+    __m128d ext_hi = _mm_or_pd(_mm_and_pd(grow_hi, es), _mm_andnot_pd(grow_hi, e));
+    in = _mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(ext_lo, far_hi),
+                                    _mm_cmpgt_pd(ext_hi, far_lo))) == 3;
+    out = _mm_movemask_pd(_mm_or_pd(_mm_cmplt_pd(ext_lo, far_hi),
+                                    _mm_cmplt_pd(ext_hi, far_lo))) != 0;
+    return in - out;
+}
+#endif
 
 /* The bounding box of (a, b, c) as cvt_insquare_filter_box takes it:
  * box = {xmin, xmax, ymin, ymax}. */
@@ -201,34 +244,49 @@ static inline CVT_PRED_INLINE int cvt_insquare_filter_box(const double *a, const
                                           const double box[4],
                                           const double *d)
 {
+#if defined(__SSE2__) && !defined(CVT_PRED_SCALAR)
+    __m128d lo = _mm_unpacklo_pd(_mm_load_sd(box), _mm_load_sd(box + 2));
+    __m128d hi = _mm_unpacklo_pd(_mm_load_sd(box + 1), _mm_load_sd(box + 3));
+    return cvt_insquare_filter_v_(_mm_loadu_pd(a), _mm_loadu_pd(b), _mm_loadu_pd(c), lo, hi,
+                                  _mm_loadu_pd(d));
+#else
+    /* the same steps as cvt_insquare_filter_v_, one axis at a time */
     double xmin = box[0], xmax = box[1], ymin = box[2], ymax = box[3];
     double dx = d[0], dy = d[1];
-    int lx = dx < xmin, rx = dx > xmax, ly = dy < ymin, ry = dy > ymax;
-    int ox = lx | rx, oy = ly | ry;
-    if (!ox && !oy) {
-        if (dx > xmin && dx < xmax && dy > ymin && dy < ymax) return 1;
-        return 0; /* on the boundary of B */
+    double fx_hi = xmax - dx, fx_lo = dx - xmin, fy_hi = ymax - dy, fy_lo = dy - ymin;
+    double w = xmax - xmin, h = ymax - ymin, l = w > h ? w : h;
+    int in = (dx > xmin) & (dx < xmax) & (dy > ymin) & (dy < ymax);
+    int out = (l < fx_hi) | (l < fx_lo) | (l < fy_hi) | (l < fy_lo);
+    if (CVT_PRED_LIKELY(in | out)) return in - out;
+    const double *P[3] = {a, b, c};
+    int right = 0, left = 0, top = 0, bottom = 0;
+    for (int i = 0; i < 3; i++) {
+        const double *p = P[i];
+        int xend = (p[0] == xmin) | (p[0] == xmax), yend = (p[1] == ymin) | (p[1] == ymax);
+        right |= !yend & (p[0] == xmax), left |= !yend & (p[0] == xmin);
+        top |= !xend & (p[1] == ymax), bottom |= !xend & (p[1] == ymin);
     }
-    if (ox && oy) return -1;
-    double w = xmax - xmin, h = ymax - ymin;
-    if (ox) {
-        double g = lx ? xmax - dx : dx - xmin;
-        if (w > h || g > h) return -1;
-        if (!(h > w)) return 0;
-        return cvt_insquare_beside_(a, b, c, d, 0, lx, xmin, xmax, ymin, ymax, g, h);
-    }
-    double g = ly ? ymax - dy : dy - ymin;
-    if (h > w || g > w) return -1;
-    if (!(w > h)) return 0;
-    return cvt_insquare_beside_(a, b, c, d, 1, ly, ymin, ymax, xmin, xmax, g, w);
+    int tall = h > w, wide = w > h;
+    double ex_lo = tall & right ? h : w, ex_hi = tall & !right & left ? h : w;
+    double ey_lo = wide & top ? w : h, ey_hi = wide & !top & bottom ? w : h;
+    in = (ex_lo > fx_hi) & (ex_hi > fx_lo) & (ey_lo > fy_hi) & (ey_hi > fy_lo);
+    out = (ex_lo < fx_hi) | (ex_hi < fx_lo) | (ey_lo < fy_hi) | (ey_hi < fy_lo);
+    return in - out;
+#endif
 }
 
-static inline int cvt_insquare_filter(const double *a, const double *b,
-                                      const double *c, const double *d)
+static inline CVT_PRED_INLINE int cvt_insquare_filter(const double *a, const double *b,
+                                                      const double *c, const double *d)
 {
+#if defined(__SSE2__) && !defined(CVT_PRED_SCALAR)
+    __m128d pa = _mm_loadu_pd(a), pb = _mm_loadu_pd(b), pc = _mm_loadu_pd(c);
+    __m128d lo = _mm_min_pd(_mm_min_pd(pa, pb), pc), hi = _mm_max_pd(_mm_max_pd(pa, pb), pc);
+    return cvt_insquare_filter_v_(pa, pb, pc, lo, hi, _mm_loadu_pd(d));
+#else
     double box[4];
     cvt_insquare_box(a, b, c, box);
     return cvt_insquare_filter_box(a, b, c, box, d);
+#endif
 }
 
 /* cvt_insquare without its filter (out of line, cvt_pred_linf.c): counts
