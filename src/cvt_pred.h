@@ -164,15 +164,16 @@ static inline int cvt_incircle_sos(const double *a, const double *b,
  * same double, and the comparison is exact whichever of W and H the side
  * really takes.  Inputs must be finite.
  *
- * Branches: whether d conflicts is a coin toss for the branch predictor, so
- * the common cases are settled without one: d strictly inside B (+1), and d
- * further than L from a far side line of B (-1; this holds whenever d lies
- * outside B along both axes or along the longer one).  Only d beside B
- * across its shorter axis, or on B's boundary, takes a branch, to the
- * classification of the triple, which has no branches either.  The lanes
- * of the vectors below are (x, y). */
+ * No branches: whether d conflicts is a coin toss for the branch predictor,
+ * and a branch that settled the common cases early (d strictly inside B, or
+ * beyond L from a far side line) and classified the triple only for the
+ * rest made the whole build a quarter slower than always classifying.  The
+ * lanes of the vectors below are (x, y). */
 #if defined(__SSE2__) && !defined(CVT_PRED_SCALAR)
 #include <emmintrin.h>
+#ifdef __SSE4_1__
+#include <smmintrin.h>
+#endif
 
 /* The classification of (a, b, c) for cvt_insquare_filter_v_: for each axis,
  * whether a point lies on the high side line (hi) or the low one (lo) of
@@ -198,10 +199,6 @@ static inline CVT_PRED_INLINE int cvt_insquare_filter_v_(__m128d pa, __m128d pb,
     __m128d far_lo = _mm_sub_pd(pd, lo); /* dx - xmin, dy - ymin: high sides */
     __m128d e = _mm_sub_pd(hi, lo);      /* (W, H) */
     __m128d es = _mm_shuffle_pd(e, e, 1); /* (H, W) */
-    __m128d l = _mm_max_pd(e, es);
-    int in = _mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(pd, lo), _mm_cmplt_pd(pd, hi))) == 3;
-    int out = _mm_movemask_pd(_mm_or_pd(_mm_cmplt_pd(l, far_hi), _mm_cmplt_pd(l, far_lo))) != 0;
-    if (CVT_PRED_LIKELY(in | out)) return in - out;
     __m128d on_lo = _mm_setzero_pd(), on_hi = _mm_setzero_pd();
     cvt_insquare_side_(pa, lo, hi, &on_lo, &on_hi);
     cvt_insquare_side_(pb, lo, hi, &on_lo, &on_hi);
@@ -214,11 +211,15 @@ static inline CVT_PRED_INLINE int cvt_insquare_filter_v_(__m128d pa, __m128d pb,
     __m128d across = _mm_cmpgt_pd(es, e);
     __m128d grow_lo = _mm_and_pd(on_hi, across);
     __m128d grow_hi = _mm_andnot_pd(on_hi, _mm_and_pd(on_lo, across));
+#ifdef __SSE4_1__
+    __m128d ext_lo = _mm_blendv_pd(e, es, grow_lo), ext_hi = _mm_blendv_pd(e, es, grow_hi);
+#else
     __m128d ext_lo = _mm_or_pd(_mm_and_pd(grow_lo, es), _mm_andnot_pd(grow_lo, e));
     __m128d ext_hi = _mm_or_pd(_mm_and_pd(grow_hi, es), _mm_andnot_pd(grow_hi, e));
-    in = _mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(ext_lo, far_hi),
+#endif
+    int in = _mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(ext_lo, far_hi),
                                     _mm_cmpgt_pd(ext_hi, far_lo))) == 3;
-    out = _mm_movemask_pd(_mm_or_pd(_mm_cmplt_pd(ext_lo, far_hi),
+    int out = _mm_movemask_pd(_mm_or_pd(_mm_cmplt_pd(ext_lo, far_hi),
                                     _mm_cmplt_pd(ext_hi, far_lo))) != 0;
     return in - out;
 }
@@ -254,10 +255,7 @@ static inline CVT_PRED_INLINE int cvt_insquare_filter_box(const double *a, const
     double xmin = box[0], xmax = box[1], ymin = box[2], ymax = box[3];
     double dx = d[0], dy = d[1];
     double fx_hi = xmax - dx, fx_lo = dx - xmin, fy_hi = ymax - dy, fy_lo = dy - ymin;
-    double w = xmax - xmin, h = ymax - ymin, l = w > h ? w : h;
-    int in = (dx > xmin) & (dx < xmax) & (dy > ymin) & (dy < ymax);
-    int out = (l < fx_hi) | (l < fx_lo) | (l < fy_hi) | (l < fy_lo);
-    if (CVT_PRED_LIKELY(in | out)) return in - out;
+    double w = xmax - xmin, h = ymax - ymin;
     const double *P[3] = {a, b, c};
     int right = 0, left = 0, top = 0, bottom = 0;
     for (int i = 0; i < 3; i++) {
@@ -269,8 +267,8 @@ static inline CVT_PRED_INLINE int cvt_insquare_filter_box(const double *a, const
     int tall = h > w, wide = w > h;
     double ex_lo = tall & right ? h : w, ex_hi = tall & !right & left ? h : w;
     double ey_lo = wide & top ? w : h, ey_hi = wide & !top & bottom ? w : h;
-    in = (ex_lo > fx_hi) & (ex_hi > fx_lo) & (ey_lo > fy_hi) & (ey_hi > fy_lo);
-    out = (ex_lo < fx_hi) | (ex_hi < fx_lo) | (ey_lo < fy_hi) | (ey_hi < fy_lo);
+    int in = (ex_lo > fx_hi) & (ex_hi > fx_lo) & (ey_lo > fy_hi) & (ey_hi > fy_lo);
+    int out = (ex_lo < fx_hi) | (ex_hi < fx_lo) | (ey_lo < fy_hi) | (ey_hi < fy_lo);
     return in - out;
 #endif
 }
