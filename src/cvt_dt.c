@@ -1455,13 +1455,16 @@ static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
      * consequences of a flip are settled before the next seed: the order a
      * stack holding all the seeds under the work would give, without
      * storing the seeds.  The scan tests a slot's three edges against one
-     * bounding box, and only a seed that fails goes on the stack (where
-     * it is tested again, with the rest of the flip conditions). */
+     * prepared triangle (its box and conflict region worked out once), and
+     * only a seed that fails goes on the stack (where it is tested again,
+     * with the rest of the flip conditions). */
     for (size_t t0 = nt; t0-- > 0 && fs.budget;) {
         const cvt_idx *v0 = dt->tri_v + 3 * t0;
         const double *p0 = P(dt, v0[0]), *p1 = P(dt, v0[1]), *p2 = P(dt, v0[2]);
         double box[4];
+        cvt_insquare_tri q0;
         cvt_insquare_box(p0, p1, p2, box);
+        cvt_insquare_prepare_box(p0, p1, p2, box, &q0);
         for (int i0 = 3; i0-- > 0 && fs.budget;) {
             cvt_idx n0 = dt->tri_adj[3 * t0 + (size_t)i0];
             if ((size_t)n0 >= nt) continue;
@@ -1470,13 +1473,14 @@ static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
             const cvt_idx *w0 = dt->tri_v + 3 * (size_t)n0;
             cvt_idx d0 = (cvt_idx)(w0[0] + w0[1] + w0[2] - v0[NXT(i0)] - v0[PRV(i0)]);
             dt->stats.pred.insquare++;
-            if (cvt_insquare_filter_box(p0, p1, p2, box, P(dt, d0)) < 0) continue;
+            if (cvt_insquare_filter_tri(&q0, P(dt, d0)) < 0) continue;
             size_t flips0 = dt->stats.flips;
             dt->stack[0] = (cvt_idx)(3 * t0 + (size_t)i0);
             CVT_TRY(linf_lawson(dt, &fs, 1));
             if (dt->stats.flips != flips0) { /* t0 changed */
                 p0 = P(dt, v0[0]), p1 = P(dt, v0[1]), p2 = P(dt, v0[2]);
                 cvt_insquare_box(p0, p1, p2, box);
+                cvt_insquare_prepare_box(p0, p1, p2, box, &q0);
             }
         }
     }

@@ -170,16 +170,26 @@ static inline int cvt_incircle_sos(const double *a, const double *b,
  * rest made the whole build a quarter slower than always classifying.  The
  * lanes of the vectors below are (x, y). */
 #if defined(__SSE2__) && !defined(CVT_PRED_SCALAR)
+#define CVT_INSQUARE_SSE2 1
 #include <emmintrin.h>
 #ifdef __SSE4_1__
 #include <smmintrin.h>
 #endif
+#endif
 
-/* The classification of (a, b, c) for cvt_insquare_filter_v_: for each axis,
- * whether a point lies on the high side line (hi) or the low one (lo) of
- * that axis and strictly between the side lines of the other axis.  Lane x
- * of *on_hi: x = xmax and ymin < y < ymax; lane y: y = ymax and
- * xmin < x < xmax. */
+/* A triangle prepared for cvt_insquare_filter_tri: its box B as
+ * lo = (xmin, ymin), hi = (xmax, ymax), and the extents R's sides compare
+ * with: ext_lo[0] for R's low side in x (W, or L where that side is grown),
+ * ext_lo[1] for the low side in y, ext_hi for the high sides. */
+typedef struct cvt_insquare_tri {
+    double lo[2], hi[2], ext_lo[2], ext_hi[2];
+} cvt_insquare_tri;
+
+#ifdef CVT_INSQUARE_SSE2
+/* Part of the classification in cvt_insquare_ext_: for each axis, whether a
+ * point lies on the high side line (hi) or the low one (lo) of that axis and
+ * strictly between the side lines of the other axis.  Lane x of *on_hi:
+ * x = xmax and ymin < y < ymax; lane y: y = ymax and xmin < x < xmax. */
 static inline CVT_PRED_INLINE void cvt_insquare_side_(__m128d p, __m128d lo, __m128d hi,
                                                       __m128d *on_lo, __m128d *on_hi)
 {
@@ -190,14 +200,13 @@ static inline CVT_PRED_INLINE void cvt_insquare_side_(__m128d p, __m128d lo, __m
     *on_hi = _mm_or_pd(*on_hi, _mm_andnot_pd(end, eq_hi));
 }
 
-/* The filter on points a, b, c, d loaded as (x, y), with the box of the
- * triple as lo = (xmin, ymin), hi = (xmax, ymax). */
-static inline CVT_PRED_INLINE int cvt_insquare_filter_v_(__m128d pa, __m128d pb, __m128d pc,
-                                                         __m128d lo, __m128d hi, __m128d pd)
+/* The extents of cvt_insquare_tri for points a, b, c loaded as (x, y), with
+ * their box lo, hi. */
+static inline CVT_PRED_INLINE void cvt_insquare_ext_(__m128d pa, __m128d pb, __m128d pc,
+                                                     __m128d lo, __m128d hi,
+                                                     __m128d *ext_lo, __m128d *ext_hi)
 {
-    __m128d far_hi = _mm_sub_pd(hi, pd); /* xmax - dx, ymax - dy: low sides */
-    __m128d far_lo = _mm_sub_pd(pd, lo); /* dx - xmin, dy - ymin: high sides */
-    __m128d e = _mm_sub_pd(hi, lo);      /* (W, H) */
+    __m128d e = _mm_sub_pd(hi, lo);       /* (W, H) */
     __m128d es = _mm_shuffle_pd(e, e, 1); /* (H, W) */
     __m128d on_lo = _mm_setzero_pd(), on_hi = _mm_setzero_pd();
     cvt_insquare_side_(pa, lo, hi, &on_lo, &on_hi);
@@ -212,18 +221,81 @@ static inline CVT_PRED_INLINE int cvt_insquare_filter_v_(__m128d pa, __m128d pb,
     __m128d grow_lo = _mm_and_pd(on_hi, across);
     __m128d grow_hi = _mm_andnot_pd(on_hi, _mm_and_pd(on_lo, across));
 #ifdef __SSE4_1__
-    __m128d ext_lo = _mm_blendv_pd(e, es, grow_lo), ext_hi = _mm_blendv_pd(e, es, grow_hi);
+    *ext_lo = _mm_blendv_pd(e, es, grow_lo);
+    *ext_hi = _mm_blendv_pd(e, es, grow_hi);
 #else
-    __m128d ext_lo = _mm_or_pd(_mm_and_pd(grow_lo, es), _mm_andnot_pd(grow_lo, e));
-    __m128d ext_hi = _mm_or_pd(_mm_and_pd(grow_hi, es), _mm_andnot_pd(grow_hi, e));
+    *ext_lo = _mm_or_pd(_mm_and_pd(grow_lo, es), _mm_andnot_pd(grow_lo, e));
+    *ext_hi = _mm_or_pd(_mm_and_pd(grow_hi, es), _mm_andnot_pd(grow_hi, e));
 #endif
+}
+
+/* The filter's decision for d loaded as (x, y). */
+static inline CVT_PRED_INLINE int cvt_insquare_test_(__m128d lo, __m128d hi, __m128d ext_lo,
+                                                     __m128d ext_hi, __m128d pd)
+{
+    __m128d far_hi = _mm_sub_pd(hi, pd); /* xmax - dx, ymax - dy: low sides */
+    __m128d far_lo = _mm_sub_pd(pd, lo); /* dx - xmin, dy - ymin: high sides */
     int in = _mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(ext_lo, far_hi),
-                                    _mm_cmpgt_pd(ext_hi, far_lo))) == 3;
+                                        _mm_cmpgt_pd(ext_hi, far_lo))) == 3;
     int out = _mm_movemask_pd(_mm_or_pd(_mm_cmplt_pd(ext_lo, far_hi),
-                                    _mm_cmplt_pd(ext_hi, far_lo))) != 0;
+                                        _mm_cmplt_pd(ext_hi, far_lo))) != 0;
     return in - out;
 }
 #endif
+
+/* Prepares triangle (a, b, c) for the filter, box = {xmin, xmax, ymin,
+ * ymax} its bounding box (cvt_insquare_box). */
+static inline CVT_PRED_INLINE void cvt_insquare_prepare_box(const double *a, const double *b,
+                                                            const double *c,
+                                                            const double box[4],
+                                                            cvt_insquare_tri *q)
+{
+#ifdef CVT_INSQUARE_SSE2
+    __m128d lo = _mm_unpacklo_pd(_mm_load_sd(box), _mm_load_sd(box + 2));
+    __m128d hi = _mm_unpacklo_pd(_mm_load_sd(box + 1), _mm_load_sd(box + 3));
+    __m128d el, eh;
+    cvt_insquare_ext_(_mm_loadu_pd(a), _mm_loadu_pd(b), _mm_loadu_pd(c), lo, hi, &el, &eh);
+    _mm_storeu_pd(q->lo, lo);
+    _mm_storeu_pd(q->hi, hi);
+    _mm_storeu_pd(q->ext_lo, el);
+    _mm_storeu_pd(q->ext_hi, eh);
+#else
+    /* the steps of cvt_insquare_ext_, one axis at a time */
+    double xmin = box[0], xmax = box[1], ymin = box[2], ymax = box[3];
+    double w = xmax - xmin, h = ymax - ymin;
+    const double *P[3] = {a, b, c};
+    int right = 0, left = 0, top = 0, bottom = 0;
+    for (int i = 0; i < 3; i++) {
+        const double *p = P[i];
+        int xend = (p[0] == xmin) | (p[0] == xmax), yend = (p[1] == ymin) | (p[1] == ymax);
+        right |= !yend & (p[0] == xmax), left |= !yend & (p[0] == xmin);
+        top |= !xend & (p[1] == ymax), bottom |= !xend & (p[1] == ymin);
+    }
+    int tall = h > w, wide = w > h;
+    q->lo[0] = xmin, q->lo[1] = ymin, q->hi[0] = xmax, q->hi[1] = ymax;
+    q->ext_lo[0] = tall & right ? h : w, q->ext_hi[0] = tall & !right & left ? h : w;
+    q->ext_lo[1] = wide & top ? w : h, q->ext_hi[1] = wide & !top & bottom ? w : h;
+#endif
+}
+
+/* The filter on a prepared triangle, for several points d tested against
+ * one triangle: the value cvt_insquare_filter gives. */
+static inline CVT_PRED_INLINE int cvt_insquare_filter_tri(const cvt_insquare_tri *q,
+                                                          const double *d)
+{
+#ifdef CVT_INSQUARE_SSE2
+    return cvt_insquare_test_(_mm_loadu_pd(q->lo), _mm_loadu_pd(q->hi), _mm_loadu_pd(q->ext_lo),
+                              _mm_loadu_pd(q->ext_hi), _mm_loadu_pd(d));
+#else
+    double fx_hi = q->hi[0] - d[0], fx_lo = d[0] - q->lo[0];
+    double fy_hi = q->hi[1] - d[1], fy_lo = d[1] - q->lo[1];
+    int in = (q->ext_lo[0] > fx_hi) & (q->ext_hi[0] > fx_lo) & (q->ext_lo[1] > fy_hi) &
+             (q->ext_hi[1] > fy_lo);
+    int out = (q->ext_lo[0] < fx_hi) | (q->ext_hi[0] < fx_lo) | (q->ext_lo[1] < fy_hi) |
+              (q->ext_hi[1] < fy_lo);
+    return in - out;
+#endif
+}
 
 /* The bounding box of (a, b, c) as cvt_insquare_filter_box takes it:
  * box = {xmin, xmax, ymin, ymax}. */
@@ -238,48 +310,26 @@ static inline CVT_PRED_INLINE void cvt_insquare_box(const double *a, const doubl
     box[2] = c[1] < ymin ? c[1] : ymin, box[3] = c[1] > ymax ? c[1] : ymax;
 }
 
-/* cvt_insquare_filter with the box of (a, b, c) computed by the caller, for
- * several points d tested against one triangle. */
+/* cvt_insquare_filter with the box of (a, b, c) computed by the caller. */
 static inline CVT_PRED_INLINE int cvt_insquare_filter_box(const double *a, const double *b,
                                           const double *c,
                                           const double box[4],
                                           const double *d)
 {
-#if defined(__SSE2__) && !defined(CVT_PRED_SCALAR)
-    __m128d lo = _mm_unpacklo_pd(_mm_load_sd(box), _mm_load_sd(box + 2));
-    __m128d hi = _mm_unpacklo_pd(_mm_load_sd(box + 1), _mm_load_sd(box + 3));
-    return cvt_insquare_filter_v_(_mm_loadu_pd(a), _mm_loadu_pd(b), _mm_loadu_pd(c), lo, hi,
-                                  _mm_loadu_pd(d));
-#else
-    /* the same steps as cvt_insquare_filter_v_, one axis at a time */
-    double xmin = box[0], xmax = box[1], ymin = box[2], ymax = box[3];
-    double dx = d[0], dy = d[1];
-    double fx_hi = xmax - dx, fx_lo = dx - xmin, fy_hi = ymax - dy, fy_lo = dy - ymin;
-    double w = xmax - xmin, h = ymax - ymin;
-    const double *P[3] = {a, b, c};
-    int right = 0, left = 0, top = 0, bottom = 0;
-    for (int i = 0; i < 3; i++) {
-        const double *p = P[i];
-        int xend = (p[0] == xmin) | (p[0] == xmax), yend = (p[1] == ymin) | (p[1] == ymax);
-        right |= !yend & (p[0] == xmax), left |= !yend & (p[0] == xmin);
-        top |= !xend & (p[1] == ymax), bottom |= !xend & (p[1] == ymin);
-    }
-    int tall = h > w, wide = w > h;
-    double ex_lo = tall & right ? h : w, ex_hi = tall & !right & left ? h : w;
-    double ey_lo = wide & top ? w : h, ey_hi = wide & !top & bottom ? w : h;
-    int in = (ex_lo > fx_hi) & (ex_hi > fx_lo) & (ey_lo > fy_hi) & (ey_hi > fy_lo);
-    int out = (ex_lo < fx_hi) | (ex_hi < fx_lo) | (ey_lo < fy_hi) | (ey_hi < fy_lo);
-    return in - out;
-#endif
+    cvt_insquare_tri q;
+    cvt_insquare_prepare_box(a, b, c, box, &q);
+    return cvt_insquare_filter_tri(&q, d);
 }
 
 static inline CVT_PRED_INLINE int cvt_insquare_filter(const double *a, const double *b,
                                                       const double *c, const double *d)
 {
-#if defined(__SSE2__) && !defined(CVT_PRED_SCALAR)
+#ifdef CVT_INSQUARE_SSE2
     __m128d pa = _mm_loadu_pd(a), pb = _mm_loadu_pd(b), pc = _mm_loadu_pd(c);
     __m128d lo = _mm_min_pd(_mm_min_pd(pa, pb), pc), hi = _mm_max_pd(_mm_max_pd(pa, pb), pc);
-    return cvt_insquare_filter_v_(pa, pb, pc, lo, hi, _mm_loadu_pd(d));
+    __m128d el, eh;
+    cvt_insquare_ext_(pa, pb, pc, lo, hi, &el, &eh);
+    return cvt_insquare_test_(lo, hi, el, eh, _mm_loadu_pd(d));
 #else
     double box[4];
     cvt_insquare_box(a, b, c, box);
