@@ -558,6 +558,26 @@ static size_t shrink_cavity(cvt_dt *dt, cvt_idx ip, cvt_idx *cav, size_t k,
 {
     const cvt_idx inf = CVT_DT_INF(dt);
     const double *p = P(dt, ip);
+    /* The common case first, without a branch an edge: a cavity of k
+     * triangles with k + 2 boundary edges, none through the infinite vertex
+     * (then no ghost is in the cavity: the ghosts in a cavity are a chain
+     * around the infinite vertex, and p cannot see every hull edge), each
+     * certainly seen from inside by the orientation filter.  That is the
+     * cavity kept below, after the same tests, without the exact
+     * fallback. */
+    if (*m == k + 2) {
+        int bad = 0;
+        for (size_t e = 0; e < *m; e++) {
+            cvt_idx u = bnd[e].u, v = bnd[e].v;
+            if (u == inf || v == inf) { /* rare; P(inf) may not be readable */
+                bad = 1;
+                break;
+            }
+            bad |= cvt_orient2d_filter(P(dt, u), P(dt, v), p) <= 0;
+        }
+        dt->stats.pred.orient += *m;
+        if (!bad) return k;
+    }
     /* Ghosts in the cavity stay, whatever else goes: which ghosts conflict
      * is decided by exact visibility of their hull edge, the same in both
      * norms, and dropping one would leave a hull edge that p sees, i.e. a
@@ -1457,7 +1477,11 @@ static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
      * storing the seeds.  The scan tests a slot's three edges against one
      * prepared triangle (its box and conflict region worked out once), and
      * only a seed that fails goes on the stack (where it is tested again,
-     * with the rest of the flip conditions). */
+     * with the rest of the flip conditions).  The tests are counted in a
+     * local: an increment in memory each test makes a chain of stores and
+     * loads through the whole scan (and fs's budget, of the same type, is
+     * read again after each). */
+    uint64_t tests = 0;
     for (size_t t0 = nt; t0-- > 0 && fs.budget;) {
         const cvt_idx *v0 = dt->tri_v + 3 * t0;
         const double *p0 = P(dt, v0[0]), *p1 = P(dt, v0[1]), *p2 = P(dt, v0[2]);
@@ -1472,7 +1496,7 @@ static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
              * neighbours: a sum of indices, modulo 2^32 */
             const cvt_idx *w0 = dt->tri_v + 3 * (size_t)n0;
             cvt_idx d0 = (cvt_idx)(w0[0] + w0[1] + w0[2] - v0[NXT(i0)] - v0[PRV(i0)]);
-            dt->stats.pred.insquare++;
+            tests++;
             if (cvt_insquare_filter_tri(&q0, P(dt, d0)) < 0) continue;
             size_t flips0 = dt->stats.flips;
             dt->stack[0] = (cvt_idx)(3 * t0 + (size_t)i0);
@@ -1484,6 +1508,7 @@ static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
             }
         }
     }
+    dt->stats.pred.insquare += tests;
     if (fs.marks) CVT_TRY(linf_global(dt, &fs)); /* see there */
     return CVT_OK;
 }
