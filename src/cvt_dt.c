@@ -1482,29 +1482,28 @@ static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
      * loads through the whole scan (and fs's budget, of the same type, is
      * read again after each). */
     uint64_t tests = 0;
+    /* the triangle arrays stay where they are: flips only rewrite them */
+    const cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
     for (size_t t0 = nt; t0-- > 0 && fs.budget;) {
-        const cvt_idx *v0 = dt->tri_v + 3 * t0;
-        const double *p0 = P(dt, v0[0]), *p1 = P(dt, v0[1]), *p2 = P(dt, v0[2]);
-        double box[4];
+        const cvt_idx *v0 = tv + 3 * t0;
         cvt_insquare_tri q0;
-        cvt_insquare_box(p0, p1, p2, box);
-        cvt_insquare_prepare_box(p0, p1, p2, box, &q0);
+        cvt_insquare_prepare(P(dt, v0[0]), P(dt, v0[1]), P(dt, v0[2]), &q0);
+        /* the vertex of n0 off the edge shared with t0, without reading
+         * n0's neighbours: a difference of index sums, modulo 2^32 */
+        cvt_idx vs = v0[0] + v0[1] + v0[2];
         for (int i0 = 3; i0-- > 0 && fs.budget;) {
-            cvt_idx n0 = dt->tri_adj[3 * t0 + (size_t)i0];
+            cvt_idx n0 = ta[3 * t0 + (size_t)i0];
             if ((size_t)n0 >= nt) continue;
-            /* the vertex of n0 off the shared edge, without reading n0's
-             * neighbours: a sum of indices, modulo 2^32 */
-            const cvt_idx *w0 = dt->tri_v + 3 * (size_t)n0;
-            cvt_idx d0 = (cvt_idx)(w0[0] + w0[1] + w0[2] - v0[NXT(i0)] - v0[PRV(i0)]);
+            const cvt_idx *w0 = tv + 3 * (size_t)n0;
+            cvt_idx d0 = (cvt_idx)(w0[0] + w0[1] + w0[2] - vs + v0[i0]);
             tests++;
             if (cvt_insquare_filter_tri(&q0, P(dt, d0)) < 0) continue;
             size_t flips0 = dt->stats.flips;
             dt->stack[0] = (cvt_idx)(3 * t0 + (size_t)i0);
             CVT_TRY(linf_lawson(dt, &fs, 1));
             if (dt->stats.flips != flips0) { /* t0 changed */
-                p0 = P(dt, v0[0]), p1 = P(dt, v0[1]), p2 = P(dt, v0[2]);
-                cvt_insquare_box(p0, p1, p2, box);
-                cvt_insquare_prepare_box(p0, p1, p2, box, &q0);
+                cvt_insquare_prepare(P(dt, v0[0]), P(dt, v0[1]), P(dt, v0[2]), &q0);
+                vs = v0[0] + v0[1] + v0[2];
             }
         }
     }

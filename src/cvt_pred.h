@@ -243,6 +243,19 @@ static inline CVT_PRED_INLINE int cvt_insquare_test_(__m128d lo, __m128d hi, __m
 }
 #endif
 
+/* The bounding box of (a, b, c) as cvt_insquare_filter_box takes it:
+ * box = {xmin, xmax, ymin, ymax}. */
+static inline CVT_PRED_INLINE void cvt_insquare_box(const double *a, const double *b,
+                                    const double *c, double box[4])
+{
+    /* one comparison per minimum and maximum, which compiles to min and
+     * max instructions rather than branches */
+    double xmin = a[0] < b[0] ? a[0] : b[0], xmax = a[0] > b[0] ? a[0] : b[0];
+    double ymin = a[1] < b[1] ? a[1] : b[1], ymax = a[1] > b[1] ? a[1] : b[1];
+    box[0] = c[0] < xmin ? c[0] : xmin, box[1] = c[0] > xmax ? c[0] : xmax;
+    box[2] = c[1] < ymin ? c[1] : ymin, box[3] = c[1] > ymax ? c[1] : ymax;
+}
+
 /* Prepares triangle (a, b, c) for the filter, box = {xmin, xmax, ymin,
  * ymax} its bounding box (cvt_insquare_box). */
 static inline CVT_PRED_INLINE void cvt_insquare_prepare_box(const double *a, const double *b,
@@ -278,6 +291,26 @@ static inline CVT_PRED_INLINE void cvt_insquare_prepare_box(const double *a, con
 #endif
 }
 
+/* cvt_insquare_prepare_box with the box worked out here. */
+static inline CVT_PRED_INLINE void cvt_insquare_prepare(const double *a, const double *b,
+                                                        const double *c, cvt_insquare_tri *q)
+{
+#ifdef CVT_INSQUARE_SSE2
+    __m128d pa = _mm_loadu_pd(a), pb = _mm_loadu_pd(b), pc = _mm_loadu_pd(c);
+    __m128d lo = _mm_min_pd(_mm_min_pd(pa, pb), pc), hi = _mm_max_pd(_mm_max_pd(pa, pb), pc);
+    __m128d el, eh;
+    cvt_insquare_ext_(pa, pb, pc, lo, hi, &el, &eh);
+    _mm_storeu_pd(q->lo, lo);
+    _mm_storeu_pd(q->hi, hi);
+    _mm_storeu_pd(q->ext_lo, el);
+    _mm_storeu_pd(q->ext_hi, eh);
+#else
+    double box[4];
+    cvt_insquare_box(a, b, c, box);
+    cvt_insquare_prepare_box(a, b, c, box, q);
+#endif
+}
+
 /* The filter on a prepared triangle, for several points d tested against
  * one triangle: the value cvt_insquare_filter gives. */
 static inline CVT_PRED_INLINE int cvt_insquare_filter_tri(const cvt_insquare_tri *q,
@@ -295,19 +328,6 @@ static inline CVT_PRED_INLINE int cvt_insquare_filter_tri(const cvt_insquare_tri
               (q->ext_hi[1] < fy_lo);
     return in - out;
 #endif
-}
-
-/* The bounding box of (a, b, c) as cvt_insquare_filter_box takes it:
- * box = {xmin, xmax, ymin, ymax}. */
-static inline CVT_PRED_INLINE void cvt_insquare_box(const double *a, const double *b,
-                                    const double *c, double box[4])
-{
-    /* one comparison per minimum and maximum, which compiles to min and
-     * max instructions rather than branches */
-    double xmin = a[0] < b[0] ? a[0] : b[0], xmax = a[0] > b[0] ? a[0] : b[0];
-    double ymin = a[1] < b[1] ? a[1] : b[1], ymax = a[1] > b[1] ? a[1] : b[1];
-    box[0] = c[0] < xmin ? c[0] : xmin, box[1] = c[0] > xmax ? c[0] : xmax;
-    box[2] = c[1] < ymin ? c[1] : ymin, box[3] = c[1] > ymax ? c[1] : ymax;
 }
 
 /* cvt_insquare_filter with the box of (a, b, c) computed by the caller. */
