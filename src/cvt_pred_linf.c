@@ -81,10 +81,13 @@
  *    three cyclic shifts of (a, b, c), and commutes with quarter-turns and
  *    mirror images of the plane (see tests/test_pred_linf.c).
  *
- * 4. Exactness.  Every decision is a comparison of two coordinates or the
- *    sign of (p - q) - (r - s) for four coordinates: W against H is
+ * 4. Exactness.  Every decision on R is a comparison of two coordinates or
+ *    the sign of (p - q) - (r - s) for four coordinates: W against H is
  *    cvt_cmp_diff(xmax, xmin, ymax, ymin), d against the side y = ymax - W is
- *    cvt_cmp_diff(dy, ymax, xmin, xmax).  Nothing is rounded.
+ *    cvt_cmp_diff(dy, ymax, xmin, xmax).  The tie rules find the triangle
+ *    and the arc holding d by exact orientations (cvt_orient2d): d beyond
+ *    the edge uw is d on the arc from u to w (see tie_break).  Nothing is
+ *    rounded.
  *
  * 5. The circumsquare centre (the L-infinity Voronoi vertex), W >= H:
  *        half = W / 2,  cx = (xmin + xmax) / 2,
@@ -151,18 +154,13 @@ int cvt_cmp_diff(double a, double b, double c, double d)
 }
 
 /* One side line of the conflict region: coordinate base + (p - q), exact.
- * Plain sides have p = q = 0 and use a direct comparison. */
+ * Plain sides have p = q = 0.  (The circumsquare reads which sides are
+ * offset; the tests themselves compare coordinates directly, see
+ * strict_test.) */
 typedef struct side {
     double base, p, q;
     int off;
 } side;
-
-/* sign(v - side) */
-static inline int cmp_side(double v, const side *s)
-{
-    if (!s->off) return (v > s->base) - (v < s->base);
-    return cmp_diff(v, s->base, s->p, s->q);
-}
 
 enum { KIND_NONE = 0, KIND_UNIQUE = 1, KIND_SLIDE = 2 };
 
@@ -242,76 +240,32 @@ static void classify(const double *const P[3], region *r)
     }
 }
 
-/* Position of a point of the boundary of R along it, counter-clockwise from
- * the corner (x0, y0): the side (0 bottom, 1 right, 2 top, 3 left; a corner
- * belongs to the side that starts there) and a coordinate increasing along
- * it.  side = -1 if p is not on the boundary (cannot happen for the points
- * it is asked about). */
-typedef struct pkey {
-    int side;
-    double t;
-} pkey;
-
-static pkey boundary_key(const double *p, const region *r)
-{
-    int sx0 = cmp_side(p[0], &r->x0), sx1 = cmp_side(p[0], &r->x1);
-    int sy0 = cmp_side(p[1], &r->y0), sy1 = cmp_side(p[1], &r->y1);
-    pkey k = {-1, 0.0};
-    if (sy0 == 0 && sx1 < 0) k.side = 0, k.t = p[0];
-    else if (sx1 == 0 && sy1 < 0) k.side = 1, k.t = p[1];
-    else if (sy1 == 0 && sx0 > 0) k.side = 2, k.t = -p[0];
-    else if (sx0 == 0 && sy0 > 0) k.side = 3, k.t = -p[1];
-    return k;
-}
-
-static inline int key_less(pkey a, pkey b)
-{
-    return a.side < b.side || (a.side == b.side && a.t < b.t);
-}
-
-/* q strictly inside the counter-clockwise arc from p to r */
-static int key_between(pkey p, pkey q, pkey r)
-{
-    return (key_less(p, q) && key_less(q, r)) ||
-           (key_less(r, p) && key_less(p, q)) ||
-           (key_less(q, r) && key_less(r, p));
-}
-
-static inline int between(double v, double p, double q)
-{
-    return (p <= v && v <= q) || (q <= v && v <= p);
-}
-
 static inline cvt_idx min2(cvt_idx a, cvt_idx b) { return a < b ? a : b; }
 
-/* Section 3: d is on the boundary of R. */
+/* Section 3: d is on the boundary of R; mid is the vertex strictly inside
+ * B (case (N)), or -1.  R is convex and a, b, c lie on its boundary, so the
+ * chord between two of them cuts R into the triangle's side and a cap whose
+ * boundary is the arc between them not through the third; d, on the
+ * boundary of R and outside the closed triangle, lies strictly beyond
+ * exactly one edge (beyond two, at their common vertex w, would put w
+ * inside the triangle of d and the other two, so inside R), and that edge's
+ * arc is the one holding d.  A point of the closed triangle on the boundary
+ * of R is a vertex or on an axis-parallel edge along it: rule (a).  Exact
+ * orientations decide both. */
 static int tie_break(const double *const P[3], const cvt_idx I[3],
-                     const double *d, cvt_idx id, const region *r)
+                     const double *d, cvt_idx id, int mid)
 {
-    /* (a) the closed triangle; its points on the boundary of R are its
-     * vertices and its axis-parallel edges along that boundary */
-    for (int i = 0; i < 3; i++) {
-        const double *p = P[i], *q = P[(i + 1) % 3];
-        if (d[0] == p[0] && d[1] == p[1]) return 1;
-        if (p[0] == q[0] && d[0] == p[0] && between(d[1], p[1], q[1]))
-            return 1;
-        if (p[1] == q[1] && d[1] == p[1] && between(d[0], p[0], q[0]))
-            return 1;
+    int o[3]; /* o[v]: d against the edge opposite vertex v */
+    for (int v = 0; v < 3; v++)
+        o[v] = cvt_orient2d(P[(v + 1) % 3], P[(v + 2) % 3], d, NULL);
+    if (o[0] >= 0 && o[1] >= 0 && o[2] >= 0) return 1; /* (a) */
+    if (mid >= 0) { /* (c) */
+        cvt_idx ends = min2(I[(mid + 1) % 3], I[(mid + 2) % 3]);
+        return min2(id, I[mid]) < ends ? 1 : -1;
     }
-    if (r->kind == KIND_NONE) { /* (c) */
-        int m = r->mid;
-        cvt_idx ends = min2(I[(m + 1) % 3], I[(m + 2) % 3]);
-        return min2(id, I[m]) < ends ? 1 : -1;
-    }
-    /* (b) which arc holds d */
-    pkey kd = boundary_key(d, r), k[3];
-    for (int i = 0; i < 3; i++) k[i] = boundary_key(P[i], r);
-    for (int i = 0; i < 3; i++) {
-        int j = (i + 1) % 3, v = (i + 2) % 3;
-        if (key_between(k[i], kd, k[j]))
-            return min2(id, I[v]) < min2(I[i], I[j]) ? 1 : -1;
-    }
-    return -1; /* unreachable for a counter-clockwise (a, b, c) */
+    /* (b): the arc from u to w, v the vertex opposite the edge uw */
+    int v = o[0] < 0 ? 0 : o[1] < 0 ? 1 : 2;
+    return min2(id, I[v]) < min2(I[(v + 1) % 3], I[(v + 2) % 3]) ? 1 : -1;
 }
 
 /* The strict test, with u the axis of the longer extent L (ties between the
@@ -358,10 +312,13 @@ static __attribute__((noinline)) int tie(const double *const P[3],
                                          cvt_idx id, const double *lo,
                                          const double *hi)
 {
-    region r;
-    r.xmin = lo[0], r.xmax = hi[0], r.ymin = lo[1], r.ymax = hi[1];
-    classify(P, &r);
-    return tie_break(P, I, d, id, &r);
+    /* case (N) has a vertex strictly inside B in both coordinates (the
+     * middle one along the longer axis, strictly between the others along
+     * the shorter one too), the other cases none */
+    int mid = -1;
+    for (int i = 0; i < 3; i++)
+        if (P[i][0] > lo[0] && P[i][0] < hi[0] && P[i][1] > lo[1] && P[i][1] < hi[1]) mid = i;
+    return tie_break(P, I, d, id, mid);
 }
 
 static inline int sgn_cmp(double a, double b) { return (a > b) - (a < b); }
