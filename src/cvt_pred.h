@@ -167,7 +167,7 @@ static inline int cvt_incircle_sos(const double *a, const double *b,
  * No branches: whether d conflicts is a coin toss for the branch predictor,
  * and a branch that settled the common cases early (d strictly inside B, or
  * beyond L from a far side line) and classified the triple only for the
- * rest made the whole build a quarter slower than always classifying.  The
+ * rest made the L-inf build about a sixth slower than always classifying.  The
  * lanes of the vectors below are (x, y). */
 #if defined(__SSE2__) && !defined(CVT_PRED_SCALAR)
 #define CVT_INSQUARE_SSE2 1
