@@ -321,8 +321,6 @@ static __attribute__((noinline)) int tie(const double *const P[3],
     return tie_break(P, I, d, id, mid);
 }
 
-static inline int sgn_cmp(double a, double b) { return (a > b) - (a < b); }
-
 int cvt_insquare_strict(const double *a, const double *b, const double *c,
                         const double *d)
 {
