@@ -847,7 +847,14 @@ typedef struct builder {
     size_t neb;
     double ebx0[EB_MAX], ebx1[EB_MAX], eby0[EB_MAX], eby1[EB_MAX];
     int oct_ok; /* the certificate's octagon is that of the polygon */
+    /* per triangle, made when a fan first meets it (see tri_square):
+     * tstate 0 not yet, TRI_BAD, or TRI_GOOD with the centre of its
+     * circumsquare relative to its vertex 0 in tcx, tcy */
+    unsigned char *tstate;
+    double *tcx, *tcy;
 } builder;
+
+enum { TRI_BAD = 1, TRI_GOOD = 2 };
 
 /* Grid bucket counts above this send the certificate to the flood. */
 enum { GRID_MAX_SCAN = 96 };
@@ -872,13 +879,16 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     gr->x0 = dom->xmin, gr->y0 = dom->ymin;
     gr->ix = (double)gr->nx / w, gr->iy = (double)gr->ny / h;
     size_t words = (nbk + 1) + n + n + (n + 1) + nt;
-    size_t need = 2 * n + (words + 1) / 2;
+    size_t need = 2 * n + (words + 1) / 2 + 2 * nt + (nt + 7) / 8;
     if (need > c->cap_cc) CVT_TRY(cvt_grow(c->alloc, (void **)&c->cc, &c->cap_cc, need, sizeof(double)));
     double *pts = c->cc;
     cvt_idx *st = (cvt_idx *)(void *)(c->cc + 2 * n), *id = st + nbk + 1;
     *count = id + n;
     B->vmark = *count + n, B->tmark = B->vmark + n + 1;
     memset(B->vmark, 0, (n + 1 + nt) * sizeof *B->vmark);
+    B->tcx = c->cc + 2 * n + (words + 1) / 2, B->tcy = B->tcx + nt;
+    B->tstate = (unsigned char *)(void *)(B->tcy + nt);
+    memset(B->tstate, 0, nt);
     memset(st, 0, (nbk + 1) * sizeof *st);
     const double *xy = dt->xy;
     /* the bucket of each point is kept in id[] until the placement */
@@ -1245,56 +1255,109 @@ static int inside_domain(const builder *B, const poly *a, const double *g)
     return 1;
 }
 
+/* The edge of the dual polygon on the chain of (x_i, b) (g = x_i), from
+ * the centre (x0, y0) to (x1, y1), both relative to x_i: 1 when both lie
+ * on the chain (on_chain) and the walk goes forwards; the bends strictly
+ * between them (w0, w1 say which of the two, in counter-clockwise order)
+ * into (b0x, b0y), (b1x, b1y).  The same numbers as chain_at, on_chain and
+ * chain_u give (each expression is theirs, less additions of zero and
+ * products by zero, which change no value that is compared or kept), kept
+ * in registers; of the chain only a one-piece line goes into *out (np,
+ * and piece 0 for inside_all). */
+static inline int dual_edge(const double *g, const double *b, double x0, double y0, double x1,
+                            double y1, double tol, chain *out, double *b0x, double *b0y,
+                            double *b1x, double *b1y, int *w0, int *w1)
+{
+    double bx = b[0] - g[0], by = b[1] - g[1];
+    double mx = 0.5 * 0.0 + 0.5 * bx, my = 0.5 * 0.0 + 0.5 * by;
+    int sx = sgn_diff(b[0], g[0]), sy = sgn_diff(b[1], g[1]);
+    double fx = sx, fy = sy;
+    int w = 0;
+    if (sx != 0 && sy != 0) {
+        double u = sx > 0 ? b[0] - g[0] : g[0] - b[0], v = sy > 0 ? b[1] - g[1] : g[1] - b[1];
+        w = u != v ? (u > v ? 1 : -1)
+                   : cvt_cmp_diff(sx > 0 ? b[0] : g[0], sx > 0 ? g[0] : b[0], sy > 0 ? b[1] : g[1],
+                                  sy > 0 ? g[1] : b[1]);
+    }
+    out->np = w == 0 ? 1 : 3;
+    if (w == 0) {
+        double c = fx * mx + fy * my, tl = (sx != 0 && sy != 0 ? SQRT2 : 1.0) * tol;
+        out->nx[0] = fx, out->ny[0] = fy, out->c[0] = c;
+        out->sc[0] = sx != 0 && sy != 0 ? SQRT2 : 1.0;
+        double u0 = -fy * x0 + fx * y0, u1 = -fy * x1 + fx * y1;
+        *w0 = *w1 = 0;
+        *b0x = *b0y = *b1x = *b1y = 0;
+        return (fabs(fx * x0 + fy * y0 - c) <= tl) & (fabs(fx * x1 + fy * y1 - c) <= tl) &
+               !(u0 > u1 + tol);
+    }
+    double dx = fabs(bx), dy = fabs(by);
+    /* the middle piece: x = mx (w > 0) or y = my, with its parameter u,
+     * and the bends */
+    double p0x, p0y, p1x, p1y, ua0, ua1, ub0, ub1, r0, r1;
+    if (w > 0) {
+        double s = 0.5 * (dx - dy);
+        p0x = p1x = mx;
+        p0y = sx > 0 ? my - s : my + s, p1y = sx > 0 ? my + s : my - s;
+        ub0 = fx * p0y, ub1 = fx * p1y, ua0 = fx * y0, ua1 = fx * y1;
+        double c1 = fx * mx;
+        r0 = fx * x0 - c1, r1 = fx * x1 - c1;
+    } else {
+        double s = 0.5 * (dy - dx);
+        p0y = p1y = my;
+        p0x = sy < 0 ? mx - s : mx + s, p1x = sy < 0 ? mx + s : mx - s;
+        ub0 = -fy * p0x, ub1 = -fy * p1x, ua0 = -fy * x0, ua1 = -fy * x1;
+        double c1 = fy * my;
+        r0 = fy * y0 - c1, r1 = fy * y1 - c1;
+    }
+    double c0 = fx * p0x + fy * p0y, c2 = fx * p1x + fy * p1y;
+    const double t1 = 1.0 * tol, t2 = SQRT2 * tol;
+    /* the piece of each centre: 0 before bend 0, 1 between, 2 after */
+    int q0 = (ua0 >= ub0) + (ua0 > ub1), q1 = (ua1 >= ub0) + (ua1 > ub1);
+    double d0 = fx * x0 + fy * y0 - (q0 == 0 ? c0 : c2);
+    double d1 = fx * x1 + fy * y1 - (q1 == 0 ? c0 : c2);
+    int ok0 = q0 == 1 ? fabs(r0) <= t1 : fabs(d0) <= t2;
+    int ok1 = q1 == 1 ? fabs(r1) <= t1 : fabs(d1) <= t2;
+    *b0x = p0x, *b0y = p0y, *b1x = p1x, *b1y = p1y;
+    *w0 = (ub0 > ua0) & (ub0 < ua1), *w1 = (ub1 > ua0) & (ub1 < ua1);
+    return ok0 & ok1 & !(ua0 > ua1 + tol);
+}
+
 /* The candidate polygon of the fan ring[0..m) (counter-clockwise, closed)
- * into *a, checked; 1 when it is D_{i,j_0} n .. n D_{i,j_{m-1}} (see the
- * comment above), 0 when the clipping must make the cell. */
-static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
-                     double box[4])
+ * with the centres cx, cy (relative to x_i) into *a, and the checks that
+ * need neither the squares nor the other generators: the centres on the
+ * chains (made into ch[0..m)), walked forwards, P star-shaped about the
+ * origin and strictly inside the domain.  0 when one fails. */
+static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
+                     chain *ch, const double *cx, const double *cy)
 {
     const double *xy = B->dt->xy;
     const double tol = B->tol;
-    chain ch[DUAL_MAX];
-    double cx[DUAL_MAX], cy[DUAL_MAX];
-    if (m < 3 || m > DUAL_MAX) return 0;
-    /* the ring relative to x_i, then the centres: a tie (a grid's sliding
-     * squares) fails here */
-    double rx[DUAL_MAX], ry[DUAL_MAX];
-    for (size_t e = 0; e < m; e++) {
-        const double *p = xy + 2 * (size_t)ring[e];
-        rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
-    }
-    for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1)
-        if (!centre3(rx[e], ry[e], rx[f], ry[f], cx + e, cy + e)) return 0;
     /* the vertices as emit_if appends them, with the last one kept in
-     * registers: the merge test then waits on no load */
-    size_t nv = 0, cap = a->cap;
+     * registers: the merge test then waits on no load.  At most 3 a ring
+     * vertex, and the buffer holds 3 m + 4 (cell_of reserves more): no
+     * capacity test */
+    size_t nv = 0;
     double lx = 0, ly = 0;
-    int over = 0;
+    if (3 * m + 4 > a->cap) return 0;
 #define DUAL_EMIT(X_, Y_, WANT_)                                                              \
     do {                                                                                      \
         double x_ = (X_), y_ = (Y_);                                                          \
         int keep_ = (WANT_) & !((nv != 0) & (fabs(x_ - lx) <= tol) & (fabs(y_ - ly) <= tol)); \
-        if (nv >= cap) {                                                                      \
-            over |= keep_;                                                                    \
-        } else {                                                                              \
-            a->x[nv] = x_, a->y[nv] = y_, nv += (size_t)keep_;                                \
-            lx = keep_ ? x_ : lx, ly = keep_ ? y_ : ly;                                       \
-        }                                                                                     \
+        a->x[nv] = x_, a->y[nv] = y_, nv += (size_t)keep_;                                    \
+        lx = keep_ ? x_ : lx, ly = keep_ ? y_ : ly;                                           \
     } while (0)
     for (size_t e = 0, d = m - 1; e < m; d = e++) {
-        chain *h = ch + e;
-        chain_at(g, xy + 2 * (size_t)ring[e], h);
-        double ub[2] = {0, 0}, u0, u1;
-        if (h->np == 3) ub[0] = chain_u(h, h->bx[0], h->by[0]), ub[1] = chain_u(h, h->bx[1], h->by[1]);
-        if (!on_chain(h, ub, cx[d], cy[d], tol, &u0) || !on_chain(h, ub, cx[e], cy[e], tol, &u1))
+        double b0x, b0y, b1x, b1y;
+        int w0, w1;
+        if (!dual_edge(g, xy + 2 * (size_t)ring[e], cx[d], cy[d], cx[e], cy[e], tol, ch + e, &b0x,
+                       &b0y, &b1x, &b1y, &w0, &w1))
             return 0;
-        if (u0 > u1 + tol) return 0;
         DUAL_EMIT(cx[d], cy[d], 1);
-        for (int k = 0; k + 1 < h->np; k++)
-            DUAL_EMIT(h->bx[k], h->by[k], (ub[k] > u0) & (ub[k] < u1));
+        DUAL_EMIT(b0x, b0y, w0);
+        DUAL_EMIT(b1x, b1y, w1);
     }
 #undef DUAL_EMIT
-    a->n = nv, a->overflow |= over;
+    a->n = nv;
     finish(a, tol);
     size_t n = a->n;
     if (n < 3 || a->overflow || n + 4 > a->cap) return 0;
@@ -1317,8 +1380,140 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
     }
     int ok = (okv[0] & okv[1] & okv[2] & okv[3]) != 0;
     long long turns = turnv[0] + turnv[1] + turnv[2] + turnv[3];
-    if (!ok || turns != 1 || (!B->box && !inside_domain(B, a, g))) return 0;
-    return inside_all(B, a, ch, rx, ry, cx, cy, m, tol, box);
+    return ok && turns == 1 && (B->box || inside_domain(B, a, g));
+}
+
+/* The candidate polygon of the fan ring[0..m) (counter-clockwise, closed)
+ * into *a, checked; 1 when it is D_{i,j_0} n .. n D_{i,j_{m-1}} (see the
+ * comment above), 0 when the clipping must make the cell. */
+static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
+                     double box[4])
+{
+    const double *xy = B->dt->xy;
+    chain ch[DUAL_MAX];
+    double cx[DUAL_MAX], cy[DUAL_MAX];
+    if (m < 3 || m > DUAL_MAX) return 0;
+    /* the ring relative to x_i, then the centres: a tie (a grid's sliding
+     * squares) fails here */
+    double rx[DUAL_MAX], ry[DUAL_MAX];
+    for (size_t e = 0; e < m; e++) {
+        const double *p = xy + 2 * (size_t)ring[e];
+        rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
+    }
+    for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1)
+        if (!centre3(rx[e], ry[e], rx[f], ry[f], cx + e, cy + e)) return 0;
+    if (!dual_poly(B, g, ring, m, a, ch, cx, cy)) return 0;
+    return inside_all(B, a, ch, rx, ry, cx, cy, m, B->tol, box);
+}
+
+/* The state of triangle t (tstate), made on first use: TRI_GOOD when its
+ * circumsquare is unique (centre3, computed relative to its vertex 0, the
+ * centre kept in tcx, tcy), no larger than 4 times the domain's side, and
+ * no generator but its three vertices lies in that square grown by 5 tol;
+ * else TRI_BAD.  The grid holds every generator, and a square whose
+ * buckets hold more than GRID_MAX_SCAN of them is TRI_BAD too (the cells
+ * around it go the general way, whose flood fits dense clusters).
+ *
+ * Why a cell whose fan triangles are all TRI_GOOD needs neither the ring
+ * test of inside_all nor the certificate: the square S(c_e) those use is
+ * the computed centre c_e = (v0 - x_i) + tcx (relative to x_i) with
+ * radius |c_e|; the one here is centred at v0 + tcx with radius r, the
+ * largest distance to the three vertices.  Both differ from the exact
+ * ones by a few roundings of numbers no larger than 5 times the domain's
+ * side, that is by less than tol, so the square tested here grown by 5 tol
+ * holds S(c_e) grown by 4 tol.  Then every generator off the ring is
+ * outside every S(c_e) grown by 4 tol, where near_edges would have dropped
+ * it, and a ring vertex is inside the square of no fan triangle but its
+ * own two, where on_chain has put it on the boundary; so inside_all's ring
+ * test passes and the certificate would cut nothing. */
+static unsigned tri_square(builder *B, cvt_idx t)
+{
+    const double *xy = B->dt->xy;
+    const cvt_idx *v = B->dt->tri_v + 3 * (size_t)t;
+    const double tol = B->tol;
+    const grid *gr = &B->gr;
+    const double *o = xy + 2 * (size_t)v[0];
+    const double x0 = o[0], y0 = o[1];
+    double px = xy[2 * (size_t)v[1]] - x0, py = xy[2 * (size_t)v[1] + 1] - y0;
+    double qx = xy[2 * (size_t)v[2]] - x0, qy = xy[2 * (size_t)v[2] + 1] - y0;
+    double cx, cy;
+    unsigned st = TRI_BAD;
+    if (centre3(px, py, qx, qy, &cx, &cy)) {
+        double r = linf(cx, cy), rp = linf(cx - px, cy - py), rq = linf(cx - qx, cy - qy);
+        r = r > rp ? r : rp, r = r > rq ? r : rq;
+        /* tol is 64 DBL_EPSILON times the domain's larger side */
+        if (r <= 4.0 * (tol / (64.0 * DBL_EPSILON))) {
+            const double R = r + 5 * tol, m = R + tol;
+            size_t bx0 = bucket_x(gr, x0 + cx - m), bx1 = bucket_x(gr, x0 + cx + m);
+            size_t by0 = bucket_y(gr, y0 + cy - m), by1 = bucket_y(gr, y0 + cy + m);
+            size_t scan = 0;
+            for (size_t y = by0; y <= by1; y++)
+                scan += gr->start[y * gr->nx + bx1 + 1] - gr->start[y * gr->nx + bx0];
+            if (scan <= GRID_MAX_SCAN) {
+                /* the three vertices are in the square (r is at least
+                 * their distance from the centre, their differences from
+                 * vertex 0 are those above), so the square holds no other
+                 * generator when it holds three */
+                const double lx = cx - R, hx = cx + R, ly = cy - R, hy = cy + R;
+                size_t in = 0;
+                for (size_t y = by0; y <= by1; y++) {
+                    size_t q1 = gr->start[y * gr->nx + bx1 + 1];
+                    for (size_t q = gr->start[y * gr->nx + bx0]; q < q1; q++) {
+                        double dx = gr->xy[2 * q] - x0, dy = gr->xy[2 * q + 1] - y0;
+                        in += (size_t)((dx >= lx) & (dx <= hx) & (dy >= ly) & (dy <= hy));
+                    }
+                }
+                st = in == 3 ? TRI_GOOD : TRI_BAD;
+            }
+        }
+    }
+    B->tcx[t] = cx, B->tcy[t] = cy;
+    B->tstate[t] = (unsigned char)st;
+    return st;
+}
+
+/* The fast dual path: the fan ring[0..m) with its triangles tri[0..m)
+ * (tri[e] = (x_i, j_e, j_{e+1})), each TRI_GOOD; the polygon of their
+ * centres (dual_poly) with, for each chain of one piece (the tie rule's
+ * line, which inside_all tests as a half-plane), every vertex inside it.
+ * 1 when that is the cell itself, certificate included (tri_square says
+ * why); 0 when the general way must make it. */
+static int dual_fast(builder *B, const double *g, const cvt_idx *ring, const cvt_idx *tri,
+                     size_t m, poly *a)
+{
+    const double *xy = B->dt->xy;
+    const cvt_idx *tv = B->dt->tri_v;
+    const double tol = B->tol;
+    chain ch[DUAL_MAX];
+    double cx[DUAL_MAX], cy[DUAL_MAX], rx[DUAL_MAX + 1], ry[DUAL_MAX + 1];
+    if (m < 3 || m > DUAL_MAX) return 0;
+    for (size_t e = 0; e < m; e++) {
+        cvt_idx t = tri[e];
+        unsigned st = B->tstate[t];
+        if (st == 0) st = tri_square(B, t);
+        if (st != TRI_GOOD) return 0;
+    }
+    for (size_t e = 0; e < m; e++) {
+        const double *p = xy + 2 * (size_t)ring[e];
+        rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
+    }
+    rx[m] = rx[0], ry[m] = ry[0];
+    for (size_t e = 0; e < m; e++) {
+        /* vertex 0 of tri[e] is x_i, j_e or j_{e+1} */
+        cvt_idx v0 = tv[3 * (size_t)tri[e]];
+        double ox = v0 == ring[e] ? rx[e] : v0 == ring[e + 1 == m ? 0 : e + 1] ? rx[e + 1] : 0.0;
+        double oy = v0 == ring[e] ? ry[e] : v0 == ring[e + 1 == m ? 0 : e + 1] ? ry[e + 1] : 0.0;
+        cx[e] = ox + B->tcx[tri[e]], cy[e] = oy + B->tcy[tri[e]];
+    }
+    if (!dual_poly(B, g, ring, m, a, ch, cx, cy)) return 0;
+    for (size_t e = 0; e < m; e++) {
+        const chain *h = ch + e;
+        if (h->np == 3) continue;
+        double nx = h->nx[0], ny = h->ny[0], c = h->c[0], tl = piece_tol(h, 0, tol);
+        for (size_t q = 0; q < a->n; q++)
+            if (nx * a->x[q] + ny * a->y[q] - c > tl) return 0;
+    }
+    return 1;
 }
 
 /* The cell of generator i (stamp s: its place in the order cells are made,
@@ -1366,6 +1561,7 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
 
     /* the 1-ring, and one finite triangle of the fan to start a flood */
     cvt_idx t0 = dt->vert_tri[i], t = t0, seed = CVT_NONE;
+    cvt_idx tri[DUAL_MAX]; /* the fan's triangles, tri[e] = (x_i, j_e, j_{e+1}) */
     size_t m = 0;
     int closed = 1;
     do {
@@ -1380,6 +1576,7 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
         cvt_idx j = v[nk];
         if (j != inf) {
             if (m + 1 >= c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
+            if (m < DUAL_MAX) tri[m] = t;
             c->fan[m++] = j;
         }
         t = ta[3 * (size_t)t + nk];
@@ -1399,6 +1596,7 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     octagon o;
     double box[4];
     B->neb = 0, B->oct_ok = 0;
+    if (closed && dual_fast(B, g, c->fan, tri, m, &a)) goto done;
     if (!(closed && dual_cell(B, g, c->fan, m, &a, box))) {
         B->neb = 0;
         CVT_TRY(ring_cut(B, g, m, &a, &b));
@@ -1444,6 +1642,7 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
         }
     }
 
+done:
     CVT_ASSERT(!a.overflow && a.n >= 3);
     if (*cur + a.n > c->cap_v) CVT_TRY(cvt_cells_reserve_vertices(c, *cur, a.n));
     double *ox = c->vx + *cur, *oy = c->vy + *cur;
