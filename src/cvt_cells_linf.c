@@ -40,7 +40,9 @@
  *      grid does not (size fields grade the spacing by 50x and more).
  * Cells are made in the triangulation's insertion (Hilbert) order, so the
  * vertices and triangles a cell reads were mostly read by the cell before,
- * and moved into generator order at the end.
+ * and moved into generator order at the end; generators that are numbered
+ * along a curve already (the Lloyd engine's) are walked in their own order
+ * and their cells written in place.
  *
  * Each vertex is classified once per line with a tolerance scaled to the
  * domain (tol, times |n| for a line of normal n); values within it are
@@ -1674,6 +1676,25 @@ static inline void copy_cell(double *dst, const double *src, size_t m)
     memcpy(dst + m - 4, &v, sizeof v);
 }
 
+/* 1 when consecutive generators are near each other, as along a
+ * space-filling curve (the Lloyd engine numbers them so): their mean L1
+ * step is then of the order of the spacing sqrt(area / n), against a third
+ * of the extent or so for a random numbering; the line is drawn at 8
+ * spacings. */
+static int numbered_along_curve(const double *xy, size_t n)
+{
+    if (n < 2) return 1;
+    double xl = xy[0], xh = xy[0], yl = xy[1], yh = xy[1], step = 0;
+    for (size_t i = 1; i < n; i++) {
+        double x = xy[2 * i], y = xy[2 * i + 1];
+        step += fabs(x - xy[2 * i - 2]) + fabs(y - xy[2 * i - 1]);
+        xl = x < xl ? x : xl, xh = x > xh ? x : xh;
+        yl = y < yl ? y : yl, yh = y > yh ? y : yh;
+    }
+    double spacing = sqrt((xh - xl) * (yh - yl) / (double)n);
+    return step < 8.0 * spacing * (double)(n - 1);
+}
+
 cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
 {
     size_t n = dt->n_points;
@@ -1690,6 +1711,28 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
     uint32_t *count;
     CVT_TRY(build_grid(&B, &count));
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, 16 * n + 64));
+    if (numbered_along_curve(dt->xy, n)) {
+        /* the generators' own order is as local as the insertion order:
+         * cells made in it and written where they belong */
+        size_t cur = 0, made = 0;
+        for (size_t i = 0; i < n; i++) {
+            if (i + 8 < n) {
+                __builtin_prefetch(dt->vert_tri + i + 8);
+                cvt_idx t = dt->vert_tri[i + 4];
+                if (t != CVT_NONE) {
+                    __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
+                    __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
+                }
+            }
+            c->start[i] = (cvt_idx)cur;
+            if (dt->dup_of[i] != i) continue;
+            CVT_TRY(cell_of(&B, (cvt_idx)i, (uint32_t)(i + 1), &cur));
+            made++;
+        }
+        c->start[n] = (cvt_idx)cur;
+        c->n_clipped = made;
+        return CVT_OK;
+    }
     /* cells are made in insertion order (neighbours are near in memory)
      * into vx, vy, their sizes in count (in that order) and in start (by
      * generator)... */
