@@ -1266,17 +1266,18 @@ static int inside_domain(const builder *B, const poly *a, const double *g)
  * products by zero, which change no value that is compared or kept), kept
  * in registers; of the chain only a one-piece line goes into *out (np,
  * and piece 0 for inside_all). */
-static inline int dual_edge(const double *g, const double *b, double x0, double y0, double x1,
-                            double y1, double tol, chain *out, double *b0x, double *b0y,
-                            double *b1x, double *b1y, int *w0, int *w1)
+static inline int dual_edge(const double *g, const double *b, double bx, double by, double x0,
+                            double y0, double x1, double y1, double tol, chain *out, double *b0x,
+                            double *b0y, double *b1x, double *b1y, int *w0, int *w1)
 {
-    double bx = b[0] - g[0], by = b[1] - g[1];
+    /* (bx, by) = b - g rounded: its signs are those of the exact
+     * differences, and |bx| is the rounded |b[0] - g[0]| either way */
     double mx = 0.5 * 0.0 + 0.5 * bx, my = 0.5 * 0.0 + 0.5 * by;
-    int sx = sgn_diff(b[0], g[0]), sy = sgn_diff(b[1], g[1]);
+    int sx = (bx > 0) - (bx < 0), sy = (by > 0) - (by < 0);
     double fx = sx, fy = sy;
     int w = 0;
     if (sx != 0 && sy != 0) {
-        double u = sx > 0 ? b[0] - g[0] : g[0] - b[0], v = sy > 0 ? b[1] - g[1] : g[1] - b[1];
+        double u = fabs(bx), v = fabs(by);
         w = u != v ? (u > v ? 1 : -1)
                    : cvt_cmp_diff(sx > 0 ? b[0] : g[0], sx > 0 ? g[0] : b[0], sy > 0 ? b[1] : g[1],
                                   sy > 0 ? g[1] : b[1]);
@@ -1330,7 +1331,8 @@ static inline int dual_edge(const double *g, const double *b, double x0, double 
  * chains (made into ch[0..m)), walked forwards, P star-shaped about the
  * origin and strictly inside the domain.  0 when one fails. */
 static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
-                     chain *ch, const double *cx, const double *cy)
+                     chain *ch, const double *rx, const double *ry, const double *cx,
+                     const double *cy)
 {
     const double *xy = B->dt->xy;
     const double tol = B->tol;
@@ -1351,7 +1353,7 @@ static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m,
     for (size_t e = 0, d = m - 1; e < m; d = e++) {
         double b0x, b0y, b1x, b1y;
         int w0, w1;
-        if (!dual_edge(g, xy + 2 * (size_t)ring[e], cx[d], cy[d], cx[e], cy[e], tol, ch + e, &b0x,
+        if (!dual_edge(g, xy + 2 * (size_t)ring[e], rx[e], ry[e], cx[d], cy[d], cx[e], cy[e], tol, ch + e, &b0x,
                        &b0y, &b1x, &b1y, &w0, &w1))
             return 0;
         DUAL_EMIT(cx[d], cy[d], 1);
@@ -1404,7 +1406,7 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
     }
     for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1)
         if (!centre3(rx[e], ry[e], rx[f], ry[f], cx + e, cy + e)) return 0;
-    if (!dual_poly(B, g, ring, m, a, ch, cx, cy)) return 0;
+    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy)) return 0;
     return inside_all(B, a, ch, rx, ry, cx, cy, m, B->tol, box);
 }
 
@@ -1457,15 +1459,22 @@ static unsigned tri_square(builder *B, cvt_idx t)
                  * vertex 0 are those above), so the square holds no other
                  * generator when it holds three */
                 const double lx = cx - R, hx = cx + R, ly = cy - R, hy = cy + R;
-                size_t in = 0;
+                /* two slots at a time, (x, y, x, y) in a vector: each lane
+                 * pair of a point inside the square adds -1 twice; a row's
+                 * odd last slot reads the next one, masked (the grid's
+                 * coordinates are followed by its bucket starts in c->cc) */
+                const v4d lo = {lx, ly, lx, ly}, hi = {hx, hy, hx, hy}, org = {x0, y0, x0, y0};
+                const v4l pair = {1, 0, 3, 2}, half = {0, 0, 1, 1};
+                v4l in = {0, 0, 0, 0};
                 for (size_t y = by0; y <= by1; y++) {
-                    size_t q1 = gr->start[y * gr->nx + bx1 + 1];
-                    for (size_t q = gr->start[y * gr->nx + bx0]; q < q1; q++) {
-                        double dx = gr->xy[2 * q] - x0, dy = gr->xy[2 * q + 1] - y0;
-                        in += (size_t)((dx >= lx) & (dx <= hx) & (dy >= ly) & (dy <= hy));
+                    long long q1 = (long long)gr->start[y * gr->nx + bx1 + 1];
+                    for (long long q = (long long)gr->start[y * gr->nx + bx0]; q < q1; q += 2) {
+                        v4d d = load4(gr->xy + 2 * q) - org;
+                        v4l k = (d >= lo) & (d <= hi);
+                        in += k & __builtin_shuffle(k, pair) & (half + q < q1);
                     }
                 }
-                st = in == 3 ? TRI_GOOD : TRI_BAD;
+                st = in[0] + in[1] + in[2] + in[3] == -6 ? TRI_GOOD : TRI_BAD;
             }
         }
     }
@@ -1489,6 +1498,12 @@ static int dual_fast(builder *B, const double *g, const cvt_idx *ring, const cvt
     chain ch[DUAL_MAX];
     double cx[DUAL_MAX], cy[DUAL_MAX], rx[DUAL_MAX + 1], ry[DUAL_MAX + 1];
     if (m < 3 || m > DUAL_MAX) return 0;
+    /* the ring first: tri_square then finds its vertices in cache */
+    for (size_t e = 0; e < m; e++) {
+        const double *p = xy + 2 * (size_t)ring[e];
+        rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
+    }
+    rx[m] = rx[0], ry[m] = ry[0];
     for (size_t e = 0; e < m; e++) {
         cvt_idx t = tri[e];
         unsigned st = B->tstate[t];
@@ -1496,18 +1511,13 @@ static int dual_fast(builder *B, const double *g, const cvt_idx *ring, const cvt
         if (st != TRI_GOOD) return 0;
     }
     for (size_t e = 0; e < m; e++) {
-        const double *p = xy + 2 * (size_t)ring[e];
-        rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
-    }
-    rx[m] = rx[0], ry[m] = ry[0];
-    for (size_t e = 0; e < m; e++) {
         /* vertex 0 of tri[e] is x_i, j_e or j_{e+1} */
         cvt_idx v0 = tv[3 * (size_t)tri[e]];
         double ox = v0 == ring[e] ? rx[e] : v0 == ring[e + 1 == m ? 0 : e + 1] ? rx[e + 1] : 0.0;
         double oy = v0 == ring[e] ? ry[e] : v0 == ring[e + 1 == m ? 0 : e + 1] ? ry[e + 1] : 0.0;
         cx[e] = ox + B->tcx[tri[e]], cy[e] = oy + B->tcy[tri[e]];
     }
-    if (!dual_poly(B, g, ring, m, a, ch, cx, cy)) return 0;
+    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy)) return 0;
     for (size_t e = 0; e < m; e++) {
         const chain *h = ch + e;
         if (h->np == 3) continue;
@@ -1584,9 +1594,6 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
         t = ta[3 * (size_t)t + nk];
     } while (t != t0);
     CVT_ASSERT(seed != CVT_NONE);
-    /* the ring padded with i (in_list) */
-    if (m + 8 > c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
-    for (size_t e = m; e < m + 8; e++) c->fan[e] = i;
     size_t nd = dom->loop_start[1];
     size_t ms = (nd > 3 * m ? nd : 3 * m) + 64;
     /* cvt_cells_reserve_scratch's own test, made here: it rarely grows */
@@ -1599,6 +1606,8 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     double box[4];
     B->neb = 0, B->oct_ok = 0;
     if (closed && dual_fast(B, g, c->fan, tri, m, &a)) goto done;
+    /* the ring padded with i (in_list; the reserve above left room) */
+    for (size_t e = m; e < m + 8; e++) c->fan[e] = i;
     if (!(closed && dual_cell(B, g, c->fan, m, &a, box))) {
         B->neb = 0;
         CVT_TRY(ring_cut(B, g, m, &a, &b));
