@@ -851,9 +851,9 @@ typedef struct builder {
     int oct_ok; /* the certificate's octagon is that of the polygon */
     /* per triangle, made when a fan first meets it (see tri_square):
      * tstate 0 not yet, TRI_BAD, or TRI_GOOD with the centre of its
-     * circumsquare relative to its vertex 0 in tcx, tcy */
+     * circumsquare relative to its vertex 0 in tc[2t], tc[2t + 1] */
     unsigned char *tstate;
-    double *tcx, *tcy;
+    double *tc;
 } builder;
 
 enum { TRI_BAD = 1, TRI_GOOD = 2 };
@@ -888,8 +888,8 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     *count = id + n;
     B->vmark = *count + n, B->tmark = B->vmark + n + 1;
     memset(B->vmark, 0, (n + 1 + nt) * sizeof *B->vmark);
-    B->tcx = c->cc + 2 * n + (words + 1) / 2, B->tcy = B->tcx + nt;
-    B->tstate = (unsigned char *)(void *)(B->tcy + nt);
+    B->tc = c->cc + 2 * n + (words + 1) / 2;
+    B->tstate = (unsigned char *)(void *)(B->tc + 2 * nt);
     memset(B->tstate, 0, nt);
     memset(st, 0, (nbk + 1) * sizeof *st);
     const double *xy = dt->xy;
@@ -1412,7 +1412,7 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
 
 /* The state of triangle t (tstate), made on first use: TRI_GOOD when its
  * circumsquare is unique (centre3, computed relative to its vertex 0, the
- * centre kept in tcx, tcy), no larger than 4 times the domain's side, and
+ * centre kept in tc), no larger than 4 times the domain's side, and
  * no generator but its three vertices lies in that square grown by 5 tol;
  * else TRI_BAD.  The grid holds every generator, and a square whose
  * buckets hold more than GRID_MAX_SCAN of them is TRI_BAD too (the cells
@@ -1420,8 +1420,8 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
  *
  * Why a cell whose fan triangles are all TRI_GOOD needs neither the ring
  * test of inside_all nor the certificate: the square S(c_e) those use is
- * the computed centre c_e = (v0 - x_i) + tcx (relative to x_i) with
- * radius |c_e|; the one here is centred at v0 + tcx with radius r, the
+ * the computed centre c_e = (v0 - x_i) + tc (relative to x_i) with
+ * radius |c_e|; the one here is centred at v0 + tc with radius r, the
  * largest distance to the three vertices.  Both differ from the exact
  * ones by a few roundings of numbers no larger than 5 times the domain's
  * side, that is by less than tol, so the square tested here grown by 5 tol
@@ -1478,7 +1478,7 @@ static unsigned tri_square(builder *B, cvt_idx t)
             }
         }
     }
-    B->tcx[t] = cx, B->tcy[t] = cy;
+    B->tc[2 * (size_t)t] = cx, B->tc[2 * (size_t)t + 1] = cy;
     B->tstate[t] = (unsigned char)st;
     return st;
 }
@@ -1515,7 +1515,7 @@ static int dual_fast(builder *B, const double *g, const cvt_idx *ring, const cvt
         cvt_idx v0 = tv[3 * (size_t)tri[e]];
         double ox = v0 == ring[e] ? rx[e] : v0 == ring[e + 1 == m ? 0 : e + 1] ? rx[e + 1] : 0.0;
         double oy = v0 == ring[e] ? ry[e] : v0 == ring[e + 1 == m ? 0 : e + 1] ? ry[e + 1] : 0.0;
-        cx[e] = ox + B->tcx[tri[e]], cy[e] = oy + B->tcy[tri[e]];
+        cx[e] = ox + B->tc[2 * (size_t)tri[e]], cy[e] = oy + B->tc[2 * (size_t)tri[e] + 1];
     }
     if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy)) return 0;
     for (size_t e = 0; e < m; e++) {
@@ -1731,6 +1731,8 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
                 if (t != CVT_NONE) {
                     __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
                     __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
+                    __builtin_prefetch(B.tc + 2 * (size_t)t);
+                    __builtin_prefetch(B.tstate + t);
                 }
             }
             c->start[i] = (cvt_idx)cur;
@@ -1761,6 +1763,8 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
             if (t != CVT_NONE) {
                 __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
                 __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
+                __builtin_prefetch(B.tc + 2 * (size_t)t);
+                __builtin_prefetch(B.tstate + t);
             }
         }
         count[k] = 0;

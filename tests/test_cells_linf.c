@@ -23,6 +23,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cvt_clip.h"
+
 /* From cvt_cells_linf.c and cvt_pred_linf.c, until a header carries them. */
 int cvt_cells_linf_dominates(const double *a, const double *b, const double *y);
 int cvt_cells_linf_bisector(const double *a, const double *b, double *px, double *py,
@@ -430,6 +432,179 @@ static void test_dt_rebuild_empty_square(void)
     CHECK_MSG(2 * by_flips > rounds, "only %zu of %zu rebuilds by flips", by_flips, rounds);
 }
 
+
+/* Crossing-number test of (px, py) against the polygon x, y [0, n). */
+static int in_cell(const double *x, const double *y, size_t n, double px, double py)
+{
+    int in = 0;
+    for (size_t i = 0, j = n - 1; i < n; j = i++) {
+        if ((y[i] > py) != (y[j] > py)) {
+            double xc = x[j] + (py - y[j]) * (x[i] - x[j]) / (y[i] - y[j]);
+            if (px < xc) in = !in;
+        }
+    }
+    return in;
+}
+
+/* The L-inf cells of xy (n points, in dom) from the triangulation dt,
+ * whatever its norm: a valid triangulation is all the construction needs
+ * (cvt_cells_linf.c), though only an L-inf Delaunay one lets most cells
+ * take the fast dual path. */
+static cvt_status linf_cells_of(cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
+{
+    cvt_norm norm = dt->norm;
+    dt->norm = CVT_NORM_LINF;
+    cvt_status s = cvt_cells_build(dt, dom, c);
+    dt->norm = norm;
+    return s;
+}
+
+/* The same diagram however it is reached.  On every fixture, and on
+ * random points far from the origin (a domain of side 1 at 1000, where
+ * absolute coordinates carry 10 bits less than the relative ones the
+ * cells are computed in), the L-inf cells made from the L2 Delaunay
+ * triangulation, whose triangles' L-inf squares often hold other
+ * generators (so the fast path must turn those cells away and the
+ * certificate cut them), have the areas of the cells made from the L-inf
+ * triangulation (to 1e-12 of the domain's area each), and pass the
+ * nearest-generator oracle.  Then the same points numbered along rows
+ * (the cells are then walked in generator order and written in place)
+ * give every generator the area it has in a random numbering. */
+static void test_cells_any_triangulation(void)
+{
+    fixture f[MAX_FIXTURES];
+    size_t nf = make_fixtures(f);
+    {
+        size_t n = 500;
+        f[nf].n = n, f[nf].xy = malloc(2 * n * sizeof(double));
+        cvt_rng r;
+        cvt_rng_seed(&r, 77);
+        for (size_t i = 0; i < 2 * n; i++) f[nf].xy[i] = 1000.0 + cvt_rng_uniform(&r);
+        snprintf(f[nf].name, sizeof f[nf].name, "random %zu at 1000", n);
+        nf++;
+    }
+    for (size_t k = 0; k < nf; k++) {
+        size_t n = f[k].n;
+        const double *xy = f[k].xy;
+        double x0 = xy[0], x1 = xy[0], y0 = xy[1], y1 = xy[1];
+        for (size_t i = 0; i < n; i++) {
+            x0 = fmin(x0, xy[2 * i]), x1 = fmax(x1, xy[2 * i]);
+            y0 = fmin(y0, xy[2 * i + 1]), y1 = fmax(y1, xy[2 * i + 1]);
+        }
+        double pad = 0.1 * fmax(x1 - x0, y1 - y0);
+        cvt_domain dom;
+        cvt_domain_init(&dom, NULL);
+        CHECK_OK(cvt_domain_box(&dom, x0 - pad, y0 - pad, x1 + pad, y1 + pad));
+        cvt_dt dl, d2;
+        cvt_cells cl, c2;
+        cvt_dt_init(&dl, CVT_NORM_LINF, NULL);
+        cvt_dt_init(&d2, CVT_NORM_L2, NULL);
+        cvt_cells_init(&cl, NULL);
+        cvt_cells_init(&c2, NULL);
+        CHECK_OK(cvt_dt_build(&dl, xy, n));
+        CHECK_OK(cvt_dt_build(&d2, xy, n));
+        cvt_status s = cvt_cells_build(&dl, &dom, &cl);
+        CHECK_MSG(s == CVT_OK, "%s: L-inf cells: %s", f[k].name, cvt_status_str(s));
+        cvt_status s2 = linf_cells_of(&d2, &dom, &c2);
+        CHECK_MSG(s2 == CVT_OK, "%s: L-inf cells of the L2 triangulation: %s", f[k].name,
+                  cvt_status_str(s2));
+        if (s == CVT_OK && s2 == CVT_OK) {
+            size_t bad = 0;
+            for (size_t i = 0; i < n; i++) {
+                size_t a0 = cl.start[i], an = cl.start[i + 1] - a0;
+                size_t b0 = c2.start[i], bn = c2.start[i + 1] - b0;
+                double aa = an ? cvt_clip_area(cl.vx + a0, cl.vy + a0, an) : 0.0;
+                double ab = bn ? cvt_clip_area(c2.vx + b0, c2.vy + b0, bn) : 0.0;
+                if (!(fabs(aa - ab) <= 1e-12 * dom.area) && bad++ < 3)
+                    fprintf(stderr, "  %s: cell %zu has area %.17g from the L-inf "
+                            "triangulation, %.17g from the L2 one\n", f[k].name, i, aa, ab);
+            }
+            CHECK_MSG(bad == 0, "%s: %zu cells differ between the two triangulations",
+                      f[k].name, bad);
+            /* the oracle on the cells of the L2 triangulation */
+            cvt_rng r;
+            cvt_rng_seed(&r, 1000 + k);
+            double diam = fmax(dom.xmax - dom.xmin, dom.ymax - dom.ymin);
+            size_t wrong = 0, checked = 0;
+            for (size_t q = 0; q < 20000; q++) {
+                double px = dom.xmin + (dom.xmax - dom.xmin) * cvt_rng_uniform(&r);
+                double py = dom.ymin + (dom.ymax - dom.ymin) * cvt_rng_uniform(&r);
+                size_t best = 0;
+                double bd = INFINITY, second = INFINITY;
+                for (size_t i = 0; i < n; i++) {
+                    if (d2.dup_of[i] != i) continue;
+                    double d = linf(px - xy[2 * i], py - xy[2 * i + 1]);
+                    if (d < bd) second = bd, bd = d, best = i;
+                    else if (d < second) second = d;
+                }
+                if (second - bd <= 1e-9 * diam) continue;
+                size_t b0 = c2.start[best], bn = c2.start[best + 1] - b0;
+                checked++;
+                if (!in_cell(c2.vx + b0, c2.vy + b0, bn, px, py) && wrong++ < 3)
+                    fprintf(stderr, "  %s: (%.17g, %.17g) is nearest to %zu but not in its "
+                            "cell\n", f[k].name, px, py, best);
+            }
+            CHECK_MSG(wrong == 0, "%s: %zu of %zu samples outside their nearest generator's "
+                      "cell", f[k].name, wrong, checked);
+            CHECK_MSG(checked > 10000, "%s: only %zu samples checked", f[k].name, checked);
+        }
+        /* numbered along rows of the domain, alternately left and right */
+        size_t *perm = malloc(n * sizeof *perm);
+        double *sorted = malloc(2 * n * sizeof *sorted);
+        size_t rows = (size_t)sqrt((double)n) / 2 + 1;
+        double h = (dom.ymax - dom.ymin) / (double)rows;
+        for (size_t i = 0; i < n; i++) perm[i] = i;
+        for (size_t i = 1; i < n; i++) {
+            size_t p = perm[i], j = i;
+            size_t rp = (size_t)((xy[2 * p + 1] - dom.ymin) / h);
+            while (j > 0) {
+                size_t o = perm[j - 1], ro = (size_t)((xy[2 * o + 1] - dom.ymin) / h);
+                int after = ro < rp || (ro == rp && (rp % 2 ? xy[2 * o] >= xy[2 * p]
+                                                            : xy[2 * o] <= xy[2 * p]));
+                if (after) break;
+                perm[j] = o, j--;
+            }
+            perm[j] = p;
+        }
+        for (size_t i = 0; i < n; i++)
+            sorted[2 * i] = xy[2 * perm[i]], sorted[2 * i + 1] = xy[2 * perm[i] + 1];
+        cvt_dt ds;
+        cvt_cells cs;
+        cvt_dt_init(&ds, CVT_NORM_LINF, NULL);
+        cvt_cells_init(&cs, NULL);
+        CHECK_OK(cvt_dt_build(&ds, sorted, n));
+        cvt_status s3 = cvt_cells_build(&ds, &dom, &cs);
+        CHECK_MSG(s3 == CVT_OK, "%s, numbered along rows: %s", f[k].name, cvt_status_str(s3));
+        if (s == CVT_OK && s3 == CVT_OK) {
+            size_t bad = 0;
+            for (size_t i = 0; i < n; i++) {
+                size_t p = perm[i];
+                /* duplicates: which copy keeps the cell depends on the order */
+                if (ds.dup_of[i] != i || dl.dup_of[p] != p) continue;
+                size_t a0 = cl.start[p], an = cl.start[p + 1] - a0;
+                size_t b0 = cs.start[i], bn = cs.start[i + 1] - b0;
+                double aa = cvt_clip_area(cl.vx + a0, cl.vy + a0, an);
+                double ab = cvt_clip_area(cs.vx + b0, cs.vy + b0, bn);
+                if (!(fabs(aa - ab) <= 1e-12 * dom.area) && bad++ < 3)
+                    fprintf(stderr, "  %s: generator %zu has area %.17g, %.17g numbered "
+                            "along rows\n", f[k].name, p, aa, ab);
+            }
+            CHECK_MSG(bad == 0, "%s: %zu cells differ when numbered along rows", f[k].name,
+                      bad);
+        }
+        cvt_cells_free(&cs);
+        cvt_dt_free(&ds);
+        free(sorted);
+        free(perm);
+        cvt_cells_free(&cl);
+        cvt_cells_free(&c2);
+        cvt_dt_free(&dl);
+        cvt_dt_free(&d2);
+        cvt_domain_free(&dom);
+        free(f[k].xy);
+    }
+}
+
 int main(void)
 {
     RUN(test_bisector);
@@ -437,5 +612,6 @@ int main(void)
     RUN(test_dt_local_delaunay);
     RUN(test_dt_empty_square);
     RUN(test_dt_rebuild_empty_square);
+    RUN(test_cells_any_triangulation);
     return harness_summary("test_cells_linf");
 }
