@@ -1325,6 +1325,71 @@ static inline int dual_edge(const double *g, const double *b, double bx, double 
     return ok0 & ok1 & !(ua0 > ua1 + tol);
 }
 
+/* dual_edge's results for the edges of a fan, dual_edges4 fills them. */
+typedef struct edges4 {
+    double p0x[EB_MAX], p0y[EB_MAX], p1x[EB_MAX], p1y[EB_MAX];
+    long long w0[EB_MAX], w1[EB_MAX], ok[EB_MAX], slow[EB_MAX];
+} edges4;
+
+static inline v4d vsel(v4l m, v4d a, v4d b) { return (v4d)(((v4l)a & m) | ((v4l)b & ~m)); }
+
+static inline v4d vabs(v4d x)
+{
+    const v4l k = {INT64_MAX, INT64_MAX, INT64_MAX, INT64_MAX};
+    return (v4d)((v4l)x & k);
+}
+
+static inline void store4(double *p, v4d v) { memcpy(p, &v, sizeof v); }
+static inline void store4l(long long *p, v4l v) { memcpy(p, &v, sizeof v); }
+
+/* dual_edge on edges e .. e + 3: ring vertex (bx, by), from (x0, y0) to
+ * (x1, y1), all relative to x_i.  Each lane computes dual_edge's
+ * expressions for a three-piece chain, both cases (w > 0, w < 0) taken and
+ * one kept by a mask, so every value is the one dual_edge gives.  A lane
+ * whose chain is one piece or whose |dx| = |dy| needs the exact
+ * comparison (aligned, diagonal, or a rounded tie) is marked slow, for
+ * dual_edge itself. */
+static inline void dual_edges4(const double *RX, const double *RY, const double *SX,
+                               const double *SY, const double *EX, const double *EY, size_t e,
+                               double tol, edges4 *E)
+{
+    const v4d zero = {0, 0, 0, 0}, half = {0.5, 0.5, 0.5, 0.5}, one = {1, 1, 1, 1};
+    const v4d t1 = one * tol, t2 = (v4d){SQRT2, SQRT2, SQRT2, SQRT2} * tol;
+    v4d bx = load4(RX + e), by = load4(RY + e);
+    v4d x0 = load4(SX + e), y0 = load4(SY + e), x1 = load4(EX + e), y1 = load4(EY + e);
+    v4d mx = 0.5 * zero + half * bx, my = 0.5 * zero + half * by;
+    v4l gx = bx > zero, lx = bx < zero, gy = by > zero, ly = by < zero;
+    v4d fx = (v4d)(gx & (v4l)one) - (v4d)(lx & (v4l)one);
+    v4d fy = (v4d)(gy & (v4l)one) - (v4d)(ly & (v4l)one);
+    v4d u = vabs(bx), v = vabs(by);
+    v4l wp = u > v;
+    v4l slow = ~(gx | lx) | ~(gy | ly) | (u == v);
+    v4d s = half * vsel(wp, u - v, v - u);
+    v4d ymn = my - s, ypl = my + s, xmn = mx - s, xpl = mx + s;
+    v4d p0y = vsel(wp, vsel(gx, ymn, ypl), my), p1y = vsel(wp, vsel(gx, ypl, ymn), my);
+    v4d p0x = vsel(wp, mx, vsel(ly, xmn, xpl)), p1x = vsel(wp, mx, vsel(ly, xpl, xmn));
+    v4d sg = vsel(wp, fx, -fy), ta = vsel(wp, fx, fy);
+    v4d ub0 = sg * vsel(wp, p0y, p0x), ub1 = sg * vsel(wp, p1y, p1x);
+    v4d ua0 = sg * vsel(wp, y0, x0), ua1 = sg * vsel(wp, y1, x1);
+    v4d c1 = ta * vsel(wp, mx, my);
+    v4d r0 = ta * vsel(wp, x0, y0) - c1, r1 = ta * vsel(wp, x1, y1) - c1;
+    v4d c0 = fx * p0x + fy * p0y, c2 = fx * p1x + fy * p1y;
+    /* the piece of each centre: q = [u >= ub0] + [u > ub1] */
+    v4l ge0 = ua0 >= ub0, gt0 = ua0 > ub1, ge1 = ua1 >= ub0, gt1 = ua1 > ub1;
+    v4d d0 = fx * x0 + fy * y0 - vsel(~(ge0 | gt0), c0, c2);
+    v4d d1 = fx * x1 + fy * y1 - vsel(~(ge1 | gt1), c0, c2);
+    v4l mid0 = ge0 ^ gt0, mid1 = ge1 ^ gt1;
+    v4l ok0 = (mid0 & (vabs(r0) <= t1)) | (~mid0 & (vabs(d0) <= t2));
+    v4l ok1 = (mid1 & (vabs(r1) <= t1)) | (~mid1 & (vabs(d1) <= t2));
+    v4l ok = ok0 & ok1 & ~(ua0 > ua1 + tol);
+    store4(E->p0x + e, p0x), store4(E->p0y + e, p0y);
+    store4(E->p1x + e, p1x), store4(E->p1y + e, p1y);
+    store4l(E->w0 + e, (ub0 > ua0) & (ub0 < ua1));
+    store4l(E->w1 + e, (ub1 > ua0) & (ub1 < ua1));
+    store4l(E->ok + e, ok);
+    store4l(E->slow + e, slow);
+}
+
 /* The candidate polygon of the fan ring[0..m) (counter-clockwise, closed)
  * with the centres cx, cy (relative to x_i) into *a, and the checks that
  * need neither the squares nor the other generators: the centres on the
@@ -1350,13 +1415,27 @@ static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m,
         a->x[nv] = x_, a->y[nv] = y_, nv += (size_t)keep_;                                    \
         lx = keep_ ? x_ : lx, ly = keep_ ? y_ : ly;                                           \
     } while (0)
+    /* the edges four at a time (dual_edges4), into padded copies; the
+     * lanes past m repeat edge 0 */
+    double RX[EB_MAX], RY[EB_MAX], SX[EB_MAX], SY[EB_MAX], EX[EB_MAX], EY[EB_MAX];
     for (size_t e = 0, d = m - 1; e < m; d = e++) {
-        double b0x, b0y, b1x, b1y;
-        int w0, w1;
-        if (!dual_edge(g, xy + 2 * (size_t)ring[e], rx[e], ry[e], cx[d], cy[d], cx[e], cy[e], tol, ch + e, &b0x,
-                       &b0y, &b1x, &b1y, &w0, &w1))
-            return 0;
-        DUAL_EMIT(cx[d], cy[d], 1);
+        RX[e] = rx[e], RY[e] = ry[e], SX[e] = cx[d], SY[e] = cy[d], EX[e] = cx[e], EY[e] = cy[e];
+    }
+    size_t m4 = (m + 3) & ~(size_t)3;
+    for (size_t e = m; e < m4; e++) {
+        RX[e] = RX[0], RY[e] = RY[0], SX[e] = SX[0], SY[e] = SY[0], EX[e] = EX[0], EY[e] = EY[0];
+    }
+    edges4 E;
+    for (size_t e = 0; e < m4; e += 4) dual_edges4(RX, RY, SX, SY, EX, EY, e, tol, &E);
+    for (size_t e = 0; e < m; e++) {
+        double b0x = E.p0x[e], b0y = E.p0y[e], b1x = E.p1x[e], b1y = E.p1y[e];
+        int w0 = E.w0[e] != 0, w1 = E.w1[e] != 0, ok = E.ok[e] != 0;
+        ch[e].np = 3;
+        if (E.slow[e])
+            ok = dual_edge(g, xy + 2 * (size_t)ring[e], rx[e], ry[e], SX[e], SY[e], EX[e], EY[e],
+                           tol, ch + e, &b0x, &b0y, &b1x, &b1y, &w0, &w1);
+        if (!ok) return 0;
+        DUAL_EMIT(SX[e], SY[e], 1);
         DUAL_EMIT(b0x, b0y, w0);
         DUAL_EMIT(b1x, b1y, w1);
     }
