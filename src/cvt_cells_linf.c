@@ -1607,6 +1607,56 @@ static int dual_fast(builder *B, const double *g, const cvt_idx *ring, const cvt
     return 1;
 }
 
+/* A fan walked ahead of its cell: the ring and the triangles of a closed
+ * fan of at most DUAL_MAX triangles; m = 0 when the fan is open or longer
+ * (or anything is unusual), and cell_of walks it itself. */
+typedef struct fan {
+    cvt_idx ring[DUAL_MAX], tri[DUAL_MAX];
+    size_t m;
+} fan;
+
+enum { BATCH = 4 };
+
+/* The fans of ids[0..k) (CVT_NONE: none), walked side by side, so that the
+ * loads of the k walks (each waits on the one before it) overlap; what the
+ * cells will read of each ring vertex and triangle is asked for on the
+ * way.  The ring comes as cell_of's own walk gives it. */
+static void walk_fans(const builder *B, const cvt_idx *ids, size_t k, fan *F)
+{
+    const cvt_dt *dt = B->dt;
+    const cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
+    const size_t nt = dt->n_tri;
+    cvt_idx t[BATCH], t0[BATCH];
+    int live[BATCH], left = 0;
+    for (size_t q = 0; q < k; q++) {
+        F[q].m = 0, live[q] = 0;
+        cvt_idx i = ids[q];
+        if (i == CVT_NONE || dt->dup_of[i] != i) continue;
+        t[q] = t0[q] = dt->vert_tri[i], live[q] = 1, left++;
+    }
+    while (left) {
+        for (size_t q = 0; q < k; q++) {
+            if (!live[q]) continue;
+            cvt_idx i = ids[q], u = t[q];
+            size_t m = F[q].m;
+            const cvt_idx *v = tv + 3 * (size_t)u;
+            int e1 = v[1] == i, e2 = v[2] == i;
+            if (u >= nt || !((v[0] == i) | e1 | e2) || m == DUAL_MAX) {
+                F[q].m = 0, live[q] = 0, left--;
+                continue;
+            }
+            int nk = 1 + e1 - e2;
+            cvt_idx j = v[nk];
+            F[q].ring[m] = j, F[q].tri[m] = u, F[q].m = m + 1;
+            __builtin_prefetch(dt->xy + 2 * (size_t)j);
+            __builtin_prefetch(B->tc + 2 * (size_t)u);
+            __builtin_prefetch(B->tstate + u);
+            t[q] = ta[3 * (size_t)u + nk];
+            if (t[q] == t0[q]) live[q] = 0, left--;
+        }
+    }
+}
+
 /* The cell of generator i (stamp s: its place in the order cells are made,
  * plus one), appended to c->vx, c->vy at *cur.
  *
@@ -1637,7 +1687,7 @@ static int dual_fast(builder *B, const double *g, const cvt_idx *ring, const cvt
  * triangle whose box meets Q (the Q of that moment, never smaller than the
  * final one), so it walks every such chain to v.  Nothing here asks the
  * triangulation to be Delaunay in any norm. */
-static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
+static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur, const fan *F)
 {
     const cvt_dt *dt = B->dt;
     const cvt_domain *dom = B->dom;
@@ -1650,12 +1700,19 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     const double *g = xy + 2 * (size_t)i;
     const double gx = g[0], gy = g[1];
 
-    /* the 1-ring, and one finite triangle of the fan to start a flood */
+    /* the 1-ring, and one finite triangle of the fan to start a flood:
+     * walked ahead (walk_fans) or here */
     cvt_idx t0 = dt->vert_tri[i], t = t0, seed = CVT_NONE;
-    cvt_idx tri[DUAL_MAX]; /* the fan's triangles, tri[e] = (x_i, j_e, j_{e+1}) */
+    cvt_idx tri_own[DUAL_MAX]; /* the fan's triangles, tri[e] = (x_i, j_e, j_{e+1}) */
+    const cvt_idx *tri = tri_own;
     size_t m = 0;
     int closed = 1;
-    do {
+    if (F->m) {
+        /* seed: the last finite triangle, as the walk below leaves it */
+        m = F->m, tri = F->tri, seed = F->tri[m - 1];
+        if (m + 8 > c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
+        memcpy(c->fan, F->ring, m * sizeof *c->fan);
+    } else do {
         const cvt_idx *v = tv + 3 * (size_t)t;
         /* i's corner k without a branch (which one is a coin toss), and
          * the next one, NXT(k) = 1 + [k == 1] - [k == 2] */
@@ -1667,7 +1724,7 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
         cvt_idx j = v[nk];
         if (j != inf) {
             if (m + 1 >= c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
-            if (m < DUAL_MAX) tri[m] = t;
+            if (m < DUAL_MAX) tri_own[m] = t;
             c->fan[m++] = j;
         }
         t = ta[3 * (size_t)t + nk];
@@ -1803,21 +1860,27 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
         /* the generators' own order is as local as the insertion order:
          * cells made in it and written where they belong */
         size_t cur = 0, made = 0;
-        for (size_t i = 0; i < n; i++) {
-            if (i + 8 < n) {
-                __builtin_prefetch(dt->vert_tri + i + 8);
-                cvt_idx t = dt->vert_tri[i + 4];
-                if (t != CVT_NONE) {
-                    __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
-                    __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
-                    __builtin_prefetch(B.tc + 2 * (size_t)t);
-                    __builtin_prefetch(B.tstate + t);
+        fan F[BATCH];
+        cvt_idx ids[BATCH];
+        for (size_t i0 = 0; i0 < n; i0 += BATCH) {
+            size_t kb = n - i0 < BATCH ? n - i0 : BATCH;
+            for (size_t q = 0; q < kb; q++) ids[q] = (cvt_idx)(i0 + q);
+            walk_fans(&B, ids, kb, F);
+            for (size_t q = 0; q < kb; q++) {
+                size_t i = i0 + q;
+                if (i + 8 < n) {
+                    __builtin_prefetch(dt->vert_tri + i + 8);
+                    cvt_idx t = dt->vert_tri[i + 4];
+                    if (t != CVT_NONE) {
+                        __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
+                        __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
+                    }
                 }
+                c->start[i] = (cvt_idx)cur;
+                if (dt->dup_of[i] != i) continue;
+                CVT_TRY(cell_of(&B, (cvt_idx)i, (uint32_t)(i + 1), &cur, F + q));
+                made++;
             }
-            c->start[i] = (cvt_idx)cur;
-            if (dt->dup_of[i] != i) continue;
-            CVT_TRY(cell_of(&B, (cvt_idx)i, (uint32_t)(i + 1), &cur));
-            made++;
         }
         c->start[n] = (cvt_idx)cur;
         c->n_clipped = made;
@@ -1828,8 +1891,10 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
      * generator)... */
     for (size_t i = 0; i < n; i++) c->start[i] = 0;
     size_t cur = 0, made = 0;
+    fan F[BATCH];
     for (size_t k = 0; k < n; k++) {
         cvt_idx i = dt->order[k];
+        if (k % BATCH == 0) walk_fans(&B, dt->order + k, n - k < BATCH ? n - k : BATCH, F);
         if (k + 8 < n) {
             /* the next cells' generators are far apart in memory */
             cvt_idx f = dt->order[k + 8];
@@ -1849,7 +1914,7 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
         count[k] = 0;
         if (dt->dup_of[i] != i) continue;
         size_t c0 = cur;
-        CVT_TRY(cell_of(&B, i, (uint32_t)(k + 1), &cur));
+        CVT_TRY(cell_of(&B, i, (uint32_t)(k + 1), &cur, F + k % BATCH));
         c->start[i] = (cvt_idx)(cur - c0);
         count[k] = (uint32_t)(cur - c0);
         made++;
