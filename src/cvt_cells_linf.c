@@ -1401,20 +1401,9 @@ static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m,
 {
     const double *xy = B->dt->xy;
     const double tol = B->tol;
-    /* the vertices as emit_if appends them, with the last one kept in
-     * registers: the merge test then waits on no load.  At most 3 a ring
-     * vertex, and the buffer holds 3 m + 4 (cell_of reserves more): no
-     * capacity test */
-    size_t nv = 0;
-    double lx = 0, ly = 0;
+    /* at most 3 vertices a ring vertex, and the buffer holds 3 m + 4
+     * (cell_of reserves more): no capacity test */
     if (3 * m + 4 > a->cap) return 0;
-#define DUAL_EMIT(X_, Y_, WANT_)                                                              \
-    do {                                                                                      \
-        double x_ = (X_), y_ = (Y_);                                                          \
-        int keep_ = (WANT_) & !((nv != 0) & (fabs(x_ - lx) <= tol) & (fabs(y_ - ly) <= tol)); \
-        a->x[nv] = x_, a->y[nv] = y_, nv += (size_t)keep_;                                    \
-        lx = keep_ ? x_ : lx, ly = keep_ ? y_ : ly;                                           \
-    } while (0)
     /* the edges four at a time (dual_edges4), into padded copies; the
      * lanes past m repeat edge 0 */
     double RX[EB_MAX], RY[EB_MAX], SX[EB_MAX], SY[EB_MAX], EX[EB_MAX], EY[EB_MAX];
@@ -1427,6 +1416,8 @@ static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m,
     }
     edges4 E;
     for (size_t e = 0; e < m4; e += 4) dual_edges4(RX, RY, SX, SY, EX, EY, e, tol, &E);
+    double *PX = a->x, *PY = a->y;
+    size_t nv = 0;
     for (size_t e = 0; e < m; e++) {
         double b0x = E.p0x[e], b0y = E.p0y[e], b1x = E.p1x[e], b1y = E.p1y[e];
         int w0 = E.w0[e] != 0, w1 = E.w1[e] != 0, ok = E.ok[e] != 0;
@@ -1435,11 +1426,30 @@ static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m,
             ok = dual_edge(g, xy + 2 * (size_t)ring[e], rx[e], ry[e], SX[e], SY[e], EX[e], EY[e],
                            tol, ch + e, &b0x, &b0y, &b1x, &b1y, &w0, &w1);
         if (!ok) return 0;
-        DUAL_EMIT(SX[e], SY[e], 1);
-        DUAL_EMIT(b0x, b0y, w0);
-        DUAL_EMIT(b1x, b1y, w1);
+        /* the wanted vertices in order: each written at nv, counted when
+         * wanted */
+        PX[nv] = SX[e], PY[nv] = SY[e], nv++;
+        PX[nv] = b0x, PY[nv] = b0y, nv += (size_t)w0;
+        PX[nv] = b1x, PY[nv] = b1y, nv += (size_t)w1;
     }
-#undef DUAL_EMIT
+    /* emit_if's merge: a vertex within tol (both coordinates) of the last
+     * one kept is dropped.  With no two consecutive wanted vertices that
+     * close, the usual case, every one is kept; else the merge is made one
+     * vertex after the other (the last one kept in registers) */
+    int close = 0;
+    for (size_t q = 1; q < nv; q++)
+        close |= (fabs(PX[q] - PX[q - 1]) <= tol) & (fabs(PY[q] - PY[q - 1]) <= tol);
+    if (close) {
+        size_t k = 1;
+        double lx = PX[0], ly = PY[0];
+        for (size_t q = 1; q < nv; q++) {
+            double x = PX[q], y = PY[q];
+            int keep = !((fabs(x - lx) <= tol) & (fabs(y - ly) <= tol));
+            PX[k] = x, PY[k] = y, k += (size_t)keep;
+            lx = keep ? x : lx, ly = keep ? y : ly;
+        }
+        nv = k;
+    }
     a->n = nv;
     finish(a, tol);
     size_t n = a->n;
@@ -1562,17 +1572,26 @@ static unsigned tri_square(builder *B, cvt_idx t)
     return st;
 }
 
-/* The fast dual path: the fan ring[0..m) with its triangles tri[0..m)
- * (tri[e] = (x_i, j_e, j_{e+1})), each TRI_GOOD; the polygon of their
+/* A fan walked ahead of its cell: the ring and the triangles of a closed
+ * fan of at most DUAL_MAX triangles; m = 0 when the fan is open or longer
+ * (or anything is unusual), and cell_of walks it itself. */
+typedef struct fan {
+    cvt_idx ring[DUAL_MAX], tri[DUAL_MAX];
+    unsigned char corner[DUAL_MAX]; /* x_i's corner in tri[e] */
+    size_t m;
+} fan;
+
+/* The fast dual path: the walked fan F (ring, triangles tri[e] = (x_i,
+ * j_e, j_{e+1})), each triangle TRI_GOOD; the polygon of their
  * centres (dual_poly) with, for each chain of one piece (the tie rule's
  * line, which inside_all tests as a half-plane), every vertex inside it.
  * 1 when that is the cell itself, certificate included (tri_square says
  * why); 0 when the general way must make it. */
-static int dual_fast(builder *B, const double *g, const cvt_idx *ring, const cvt_idx *tri,
-                     size_t m, poly *a)
+static int dual_fast(builder *B, const double *g, const fan *F, poly *a)
 {
+    const cvt_idx *ring = F->ring, *tri = F->tri;
+    const size_t m = F->m;
     const double *xy = B->dt->xy;
-    const cvt_idx *tv = B->dt->tri_v;
     const double tol = B->tol;
     chain ch[DUAL_MAX];
     double cx[DUAL_MAX], cy[DUAL_MAX], rx[DUAL_MAX + 1], ry[DUAL_MAX + 1];
@@ -1590,11 +1609,12 @@ static int dual_fast(builder *B, const double *g, const cvt_idx *ring, const cvt
         if (st != TRI_GOOD) return 0;
     }
     for (size_t e = 0; e < m; e++) {
-        /* vertex 0 of tri[e] is x_i, j_e or j_{e+1} */
-        cvt_idx v0 = tv[3 * (size_t)tri[e]];
-        double ox = v0 == ring[e] ? rx[e] : v0 == ring[e + 1 == m ? 0 : e + 1] ? rx[e + 1] : 0.0;
-        double oy = v0 == ring[e] ? ry[e] : v0 == ring[e + 1 == m ? 0 : e + 1] ? ry[e + 1] : 0.0;
-        cx[e] = ox + B->tc[2 * (size_t)tri[e]], cy[e] = oy + B->tc[2 * (size_t)tri[e] + 1];
+        /* vertex 0 of tri[e] (x_i, j_e, j_{e+1} counter-clockwise, x_i at
+         * corner k) is x_i (k = 0), j_{e+1} (k = 1) or j_e (k = 2); the
+         * choice indexes an array (a coin toss for the predictor) */
+        const double ox[3] = {0.0, rx[e + 1], rx[e]}, oy[3] = {0.0, ry[e + 1], ry[e]};
+        unsigned k = F->corner[e];
+        cx[e] = ox[k] + B->tc[2 * (size_t)tri[e]], cy[e] = oy[k] + B->tc[2 * (size_t)tri[e] + 1];
     }
     if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy)) return 0;
     for (size_t e = 0; e < m; e++) {
@@ -1606,14 +1626,6 @@ static int dual_fast(builder *B, const double *g, const cvt_idx *ring, const cvt
     }
     return 1;
 }
-
-/* A fan walked ahead of its cell: the ring and the triangles of a closed
- * fan of at most DUAL_MAX triangles; m = 0 when the fan is open or longer
- * (or anything is unusual), and cell_of walks it itself. */
-typedef struct fan {
-    cvt_idx ring[DUAL_MAX], tri[DUAL_MAX];
-    size_t m;
-} fan;
 
 enum { BATCH = 4 };
 
@@ -1648,6 +1660,7 @@ static void walk_fans(const builder *B, const cvt_idx *ids, size_t k, fan *F)
             int nk = 1 + e1 - e2;
             cvt_idx j = v[nk];
             F[q].ring[m] = j, F[q].tri[m] = u, F[q].m = m + 1;
+            F[q].corner[m] = (unsigned char)(e1 + 2 * e2);
             __builtin_prefetch(dt->xy + 2 * (size_t)j);
             __builtin_prefetch(B->tc + 2 * (size_t)u);
             __builtin_prefetch(B->tstate + u);
@@ -1703,13 +1716,11 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur, const 
     /* the 1-ring, and one finite triangle of the fan to start a flood:
      * walked ahead (walk_fans) or here */
     cvt_idx t0 = dt->vert_tri[i], t = t0, seed = CVT_NONE;
-    cvt_idx tri_own[DUAL_MAX]; /* the fan's triangles, tri[e] = (x_i, j_e, j_{e+1}) */
-    const cvt_idx *tri = tri_own;
     size_t m = 0;
     int closed = 1;
     if (F->m) {
         /* seed: the last finite triangle, as the walk below leaves it */
-        m = F->m, tri = F->tri, seed = F->tri[m - 1];
+        m = F->m, seed = F->tri[m - 1];
         if (m + 8 > c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
         memcpy(c->fan, F->ring, m * sizeof *c->fan);
     } else do {
@@ -1724,7 +1735,6 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur, const 
         cvt_idx j = v[nk];
         if (j != inf) {
             if (m + 1 >= c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
-            if (m < DUAL_MAX) tri_own[m] = t;
             c->fan[m++] = j;
         }
         t = ta[3 * (size_t)t + nk];
@@ -1741,7 +1751,7 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur, const 
     octagon o;
     double box[4];
     B->neb = 0, B->oct_ok = 0;
-    if (closed && dual_fast(B, g, c->fan, tri, m, &a)) goto done;
+    if (F->m && dual_fast(B, g, F, &a)) goto done;
     /* the ring padded with i (in_list; the reserve above left room) */
     for (size_t e = m; e < m + 8; e++) c->fan[e] = i;
     if (!(closed && dual_cell(B, g, c->fan, m, &a, box))) {
