@@ -1436,10 +1436,16 @@ static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m,
      * one kept is dropped.  With no two consecutive wanted vertices that
      * close, the usual case, every one is kept; else the merge is made one
      * vertex after the other (the last one kept in registers) */
-    int close = 0;
-    for (size_t q = 1; q < nv; q++)
-        close |= (fabs(PX[q] - PX[q - 1]) <= tol) & (fabs(PY[q] - PY[q - 1]) <= tol);
-    if (close) {
+    v4l near = {0, 0, 0, 0};
+    const v4l next = {1, 2, 3, 4};
+    const v4d tv = {tol, tol, tol, tol};
+    for (size_t q = 0; q + 1 < nv; q += 4) {
+        /* pairs (q + l, q + l + 1), lanes past the last pair masked (the
+         * buffer runs far past the polygon) */
+        v4d dx = load4(PX + q + 1) - load4(PX + q), dy = load4(PY + q + 1) - load4(PY + q);
+        near |= (vabs(dx) <= tv) & (vabs(dy) <= tv) & (next + (long long)q < (long long)nv);
+    }
+    if (near[0] | near[1] | near[2] | near[3]) {
         size_t k = 1;
         double lx = PX[0], ly = PY[0];
         for (size_t q = 1; q < nv; q++) {
@@ -1608,13 +1614,18 @@ static int dual_fast(builder *B, const double *g, const fan *F, poly *a)
         if (st == 0) st = tri_square(B, t);
         if (st != TRI_GOOD) return 0;
     }
+    /* vertex 0 of tri[e] (x_i, j_e, j_{e+1} counter-clockwise, x_i at
+     * corner k) is x_i (k = 0), j_{e+1} (k = 1) or j_e (k = 2), at
+     * ox[0] = 0 or ox[1 + e + (k == 1)]: the choice indexes the array (a
+     * coin toss for the predictor) */
+    double ox[DUAL_MAX + 2], oy[DUAL_MAX + 2];
+    ox[0] = oy[0] = 0.0;
+    memcpy(ox + 1, rx, (m + 1) * sizeof *rx);
+    memcpy(oy + 1, ry, (m + 1) * sizeof *ry);
     for (size_t e = 0; e < m; e++) {
-        /* vertex 0 of tri[e] (x_i, j_e, j_{e+1} counter-clockwise, x_i at
-         * corner k) is x_i (k = 0), j_{e+1} (k = 1) or j_e (k = 2); the
-         * choice indexes an array (a coin toss for the predictor) */
-        const double ox[3] = {0.0, rx[e + 1], rx[e]}, oy[3] = {0.0, ry[e + 1], ry[e]};
         unsigned k = F->corner[e];
-        cx[e] = ox[k] + B->tc[2 * (size_t)tri[e]], cy[e] = oy[k] + B->tc[2 * (size_t)tri[e] + 1];
+        size_t o = (size_t)(k != 0) * (1 + e + (k == 1));
+        cx[e] = ox[o] + B->tc[2 * (size_t)tri[e]], cy[e] = oy[o] + B->tc[2 * (size_t)tri[e] + 1];
     }
     if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy)) return 0;
     for (size_t e = 0; e < m; e++) {
@@ -1721,8 +1732,6 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur, const 
     if (F->m) {
         /* seed: the last finite triangle, as the walk below leaves it */
         m = F->m, seed = F->tri[m - 1];
-        if (m + 8 > c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
-        memcpy(c->fan, F->ring, m * sizeof *c->fan);
     } else do {
         const cvt_idx *v = tv + 3 * (size_t)t;
         /* i's corner k without a branch (which one is a coin toss), and
@@ -1752,7 +1761,9 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur, const 
     double box[4];
     B->neb = 0, B->oct_ok = 0;
     if (F->m && dual_fast(B, g, F, &a)) goto done;
-    /* the ring padded with i (in_list; the reserve above left room) */
+    /* the ring (a walked one is copied now) padded with i (in_list; the
+     * reserve above left room) */
+    if (F->m) memcpy(c->fan, F->ring, m * sizeof *c->fan);
     for (size_t e = m; e < m + 8; e++) c->fan[e] = i;
     if (!(closed && dual_cell(B, g, c->fan, m, &a, box))) {
         B->neb = 0;
@@ -1945,18 +1956,20 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
         c->start[i] = (cvt_idx)pos;
         pos += k;
     }
+    /* the places of the cells, in the order they were made, first (the
+     * flood's vertex marks are free now): loads that wait on nothing */
+    uint32_t *place = B.vmark;
+    for (size_t k = 0; k < n; k++) place[k] = c->start[dt->order[k]];
     for (size_t k = 0, src = 0; k < n; k++) {
         if (k + 16 < n) {
             /* the places of the cells to come are far apart: asked for
-             * ahead (the offset a few cells earlier still) */
-            size_t f = c->start[dt->order[k + 16]];
-            __builtin_prefetch(c->sx + f, 1);
-            __builtin_prefetch(c->sy + f, 1);
-            __builtin_prefetch(c->start + dt->order[k + 32 < n ? k + 32 : k]);
+             * ahead */
+            __builtin_prefetch(c->sx + place[k + 16], 1);
+            __builtin_prefetch(c->sy + place[k + 16], 1);
         }
         size_t m = count[k];
         if (!m) continue;
-        size_t dst = c->start[dt->order[k]];
+        size_t dst = place[k];
         copy_cell(c->sx + dst, c->vx + src, m);
         copy_cell(c->sy + dst, c->vy + src, m);
         src += m;
