@@ -1543,34 +1543,43 @@ static unsigned tri_square(builder *B, cvt_idx t)
         /* tol is 64 DBL_EPSILON times the domain's larger side */
         if (r <= 4.0 * (tol / (64.0 * DBL_EPSILON))) {
             const double R = r + 5 * tol, m = R + tol;
-            size_t bx0 = bucket_x(gr, x0 + cx - m), bx1 = bucket_x(gr, x0 + cx + m);
-            size_t by0 = bucket_y(gr, y0 + cy - m), by1 = bucket_y(gr, y0 + cy + m);
+            /* the bucket range, bucket_x and bucket_y on the four sides
+             * at once (the same expressions lane by lane) */
+            const v4d side = {x0 + cx - m, x0 + cx + m, y0 + cy - m, y0 + cy + m};
+            const v4d gorg = {gr->x0, gr->x0, gr->y0, gr->y0}, gin = {gr->ix, gr->ix, gr->iy, gr->iy};
+            const v4d top = {(double)(gr->nx - 1), (double)(gr->nx - 1), (double)(gr->ny - 1),
+                             (double)(gr->ny - 1)};
+            const v4d zero = {0, 0, 0, 0};
+            v4d f = (side - gorg) * gin;
+            f = vsel(f <= zero, zero, vsel(f >= top, top, f));
+            v4l b = __builtin_convertvector(f, v4l);
+            const size_t bx0 = (size_t)b[0], bx1 = (size_t)b[1], by0 = (size_t)b[2], by1 = (size_t)b[3];
+            /* the three vertices are in the square (r is at least their
+             * distance from the centre, their differences from vertex 0
+             * are those above), so the square holds no other generator
+             * when it holds three.  Two slots at a time, (x, y, x, y) in a
+             * vector: each lane pair of a point inside the square adds -1
+             * twice; a row's odd last slot reads the next one, masked (the
+             * grid's coordinates are followed by its bucket starts in
+             * c->cc).  More than GRID_MAX_SCAN slots: TRI_BAD. */
+            const double lx = cx - R, hx = cx + R, ly = cy - R, hy = cy + R;
+            const v4d lo = {lx, ly, lx, ly}, hi = {hx, hy, hx, hy}, org = {x0, y0, x0, y0};
+            const v4l pair = {1, 0, 3, 2}, half = {0, 0, 1, 1};
+            v4l in = {0, 0, 0, 0};
             size_t scan = 0;
-            for (size_t y = by0; y <= by1; y++)
-                scan += gr->start[y * gr->nx + bx1 + 1] - gr->start[y * gr->nx + bx0];
-            if (scan <= GRID_MAX_SCAN) {
-                /* the three vertices are in the square (r is at least
-                 * their distance from the centre, their differences from
-                 * vertex 0 are those above), so the square holds no other
-                 * generator when it holds three */
-                const double lx = cx - R, hx = cx + R, ly = cy - R, hy = cy + R;
-                /* two slots at a time, (x, y, x, y) in a vector: each lane
-                 * pair of a point inside the square adds -1 twice; a row's
-                 * odd last slot reads the next one, masked (the grid's
-                 * coordinates are followed by its bucket starts in c->cc) */
-                const v4d lo = {lx, ly, lx, ly}, hi = {hx, hy, hx, hy}, org = {x0, y0, x0, y0};
-                const v4l pair = {1, 0, 3, 2}, half = {0, 0, 1, 1};
-                v4l in = {0, 0, 0, 0};
-                for (size_t y = by0; y <= by1; y++) {
-                    long long q1 = (long long)gr->start[y * gr->nx + bx1 + 1];
-                    for (long long q = (long long)gr->start[y * gr->nx + bx0]; q < q1; q += 2) {
-                        v4d d = load4(gr->xy + 2 * q) - org;
-                        v4l k = (d >= lo) & (d <= hi);
-                        in += k & __builtin_shuffle(k, pair) & (half + q < q1);
-                    }
+            for (size_t y = by0; y <= by1 && scan <= GRID_MAX_SCAN; y++) {
+                long long q0 = (long long)gr->start[y * gr->nx + bx0];
+                long long q1 = (long long)gr->start[y * gr->nx + bx1 + 1];
+                scan += (size_t)(q1 - q0);
+                if (scan > GRID_MAX_SCAN) break;
+                for (long long q = q0; q < q1; q += 2) {
+                    v4d d = load4(gr->xy + 2 * q) - org;
+                    v4l k = (d >= lo) & (d <= hi);
+                    in += k & __builtin_shuffle(k, pair) & (half + q < q1);
                 }
-                st = in[0] + in[1] + in[2] + in[3] == -6 ? TRI_GOOD : TRI_BAD;
             }
+            if (scan <= GRID_MAX_SCAN)
+                st = in[0] + in[1] + in[2] + in[3] == -6 ? TRI_GOOD : TRI_BAD;
         }
     }
     B->tc[2 * (size_t)t] = cx, B->tc[2 * (size_t)t + 1] = cy;
