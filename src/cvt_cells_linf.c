@@ -32,12 +32,19 @@
  *      pieces, see dual_cell) and checked to be the ring's intersection;
  *      a fan that fails (not L-inf Delaunay there, ties, the domain's
  *      boundary) is clipped instead, nearest neighbour first;
- *   2. the certificate: a flood over triangles from i's fan that crosses
- *      every triangle whose bounding box meets the square |y - x_i| <= 2R.
- *      Each vertex it meets within 2R cuts the cell too.  The flood reaches
- *      every vertex of that square, whatever the triangulation (cell_of
- *      says why), and it adapts to the local density, which a fixed bucket
- *      grid does not (size fields grade the spacing by 50x and more).
+ *   2. the certificate: the generators of the grid's buckets (or, where
+ *      they are too crowded, those a flood over triangles from i's fan
+ *      finds: it crosses every triangle whose bounding box meets the
+ *      square |y - x_i| <= 2R, and reaches every vertex of that square,
+ *      whatever the triangulation, cell_of says why) that may take a part
+ *      of the cell cut it too.
+ * The fast path (dual_fast), taken by nearly every cell of an L-inf
+ * Delaunay triangulation: when every triangle of the fan has a unique
+ * circumsquare that holds no generator but its own three (tri_square, made
+ * once per triangle, with its centre, for the three cells that read it),
+ * the fan's polygon needs only its own checks (dual_poly): the squares'
+ * emptiness stands for both inside_all's ring test and the certificate.
+ * The fans are walked four at a time ahead of their cells (walk_fans).
  * Cells are made in the triangulation's insertion (Hilbert) order, so the
  * vertices and triangles a cell reads were mostly read by the cell before,
  * and moved into generator order at the end; generators that are numbered
