@@ -858,12 +858,13 @@ typedef struct builder {
     int oct_ok; /* the certificate's octagon is that of the polygon */
     /* per triangle, made when a fan first meets it (see tri_square):
      * tstate 0 not yet, TRI_BAD, or TRI_GOOD with the centre of its
-     * circumsquare relative to its vertex 0 in tc[2t], tc[2t + 1] */
+     * circumsquare relative to its vertex 0 in tc[2t], tc[2t + 1]; or
+     * TRI_NEAR, a TRI_GOOD but for other generators in the square */
     unsigned char *tstate;
     double *tc;
 } builder;
 
-enum { TRI_BAD = 1, TRI_GOOD = 2 };
+enum { TRI_BAD = 1, TRI_GOOD = 2, TRI_NEAR = 3 };
 
 /* Grid bucket counts above this send the certificate to the flood. */
 enum { GRID_MAX_SCAN = 96 };
@@ -1336,6 +1337,7 @@ static inline int dual_edge(const double *g, const double *b, double bx, double 
 typedef struct edges4 {
     double p0x[EB_MAX], p0y[EB_MAX], p1x[EB_MAX], p1y[EB_MAX];
     long long w0[EB_MAX], w1[EB_MAX], ok[EB_MAX], slow[EB_MAX];
+    long long back[EB_MAX]; /* on the chain at both ends, but walked backwards */
 } edges4;
 
 static inline v4d vsel(v4l m, v4d a, v4d b) { return (v4d)(((v4l)a & m) | ((v4l)b & ~m)); }
@@ -1388,7 +1390,8 @@ static inline void dual_edges4(const double *RX, const double *RY, const double 
     v4l mid0 = ge0 ^ gt0, mid1 = ge1 ^ gt1;
     v4l ok0 = (mid0 & (vabs(r0) <= t1)) | (~mid0 & (vabs(d0) <= t2));
     v4l ok1 = (mid1 & (vabs(r1) <= t1)) | (~mid1 & (vabs(d1) <= t2));
-    v4l ok = ok0 & ok1 & ~(ua0 > ua1 + tol);
+    v4l back = ua0 > ua1 + tol, ok = ok0 & ok1 & ~back;
+    store4l(E->back + e, ok0 & ok1 & back);
     store4(E->p0x + e, p0x), store4(E->p0y + e, p0y);
     store4(E->p1x + e, p1x), store4(E->p1y + e, p1y);
     store4l(E->w0 + e, (ub0 > ua0) & (ub0 < ua1));
@@ -1404,8 +1407,9 @@ static inline void dual_edges4(const double *RX, const double *RY, const double 
  * origin and strictly inside the domain.  0 when one fails. */
 static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
                      chain *ch, const double *rx, const double *ry, const double *cx,
-                     const double *cy)
+                     const double *cy, size_t *back)
 {
+    if (back) *back = m;
     const double *xy = B->dt->xy;
     const double tol = B->tol;
     /* at most 3 vertices a ring vertex, and the buffer holds 3 m + 4
@@ -1432,7 +1436,12 @@ static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m,
         if (E.slow[e])
             ok = dual_edge(g, xy + 2 * (size_t)ring[e], rx[e], ry[e], SX[e], SY[e], EX[e], EY[e],
                            tol, ch + e, &b0x, &b0y, &b1x, &b1y, &w0, &w1);
-        if (!ok) return 0;
+        if (!ok) {
+            /* back: the first failing edge, when it is on its chain but
+             * walked backwards (see flip_cell) */
+            if (back && !E.slow[e] && E.back[e]) *back = e;
+            return 0;
+        }
         /* the wanted vertices in order: each written at nv, counted when
          * wanted */
         PX[nv] = SX[e], PY[nv] = SY[e], nv++;
@@ -1508,7 +1517,7 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
     }
     for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1)
         if (!centre3(rx[e], ry[e], rx[f], ry[f], cx + e, cy + e)) return 0;
-    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy)) return 0;
+    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy, NULL)) return 0;
     return inside_all(B, a, ch, rx, ry, cx, cy, m, B->tol, box);
 }
 
@@ -1531,7 +1540,8 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
  * outside every S(c_e) grown by 4 tol, where near_edges would have dropped
  * it, and a ring vertex is inside the square of no fan triangle but its
  * own two, where on_chain has put it on the boundary; so inside_all's ring
- * test passes and the certificate would cut nothing. */
+ * test passes and the certificate would cut nothing.  A square that holds
+ * other generators is TRI_NEAR (flip_cell reads it). */
 static unsigned tri_square(builder *B, cvt_idx t)
 {
     const double *xy = B->dt->xy;
@@ -1585,8 +1595,8 @@ static unsigned tri_square(builder *B, cvt_idx t)
                     in += k & __builtin_shuffle(k, pair) & (half + q < q1);
                 }
             }
-            if (scan <= GRID_MAX_SCAN)
-                st = in[0] + in[1] + in[2] + in[3] == -6 ? TRI_GOOD : TRI_BAD;
+            long long inside = -(in[0] + in[1] + in[2] + in[3]) / 2;
+            if (scan <= GRID_MAX_SCAN) st = inside == 3 ? TRI_GOOD : inside > 3 ? TRI_NEAR : TRI_BAD;
         }
     }
     B->tc[2 * (size_t)t] = cx, B->tc[2 * (size_t)t + 1] = cy;
@@ -1609,7 +1619,104 @@ typedef struct fan {
  * line, which inside_all tests as a half-plane), every vertex inside it.
  * 1 when that is the cell itself, certificate included (tri_square says
  * why); 0 when the general way must make it. */
-static int dual_fast(builder *B, const double *g, const fan *F, poly *a)
+/* The fan's one-piece chains (the tie rule's lines, which inside_all
+ * tests as half-planes): 1 when every vertex of *a is inside each. */
+static int inside_lines(const chain *ch, size_t m, const poly *a, double tol)
+{
+    for (size_t e = 0; e < m; e++) {
+        const chain *h = ch + e;
+        if (h->np == 3) continue;
+        double nx = h->nx[0], ny = h->ny[0], c = h->c[0], tl = piece_tol(h, 0, tol);
+        for (size_t q = 0; q < a->n; q++)
+            if (nx * a->x[q] + ny * a->y[q] - c > tl) return 0;
+    }
+    return 1;
+}
+
+/* The fan of F with the edge (x_i, j_e) walked backwards (dual_poly): the
+ * centres c_{e-1} and c_e of the triangles on either side both lie on the
+ * chain of j_e, in the wrong order.  This is what four generators on one
+ * square (or nearly) give, common after an L-inf Lloyd run: the fan's two
+ * triangles have empty squares, but the cell is that of the other
+ * diagonal, (j_{e-1}, j_{e+1}), and j_e takes nothing or a sliver.  So the
+ * cell is made as the dual polygon of the ring without j_e, with the
+ * centre c of (x_i, j_{e-1}, j_{e+1}) in place of the two, and every
+ * generator in c's square grown by 5 tol (j_e among them, on its boundary)
+ * but x_i, j_{e-1} and j_{e+1} cuts it (cut_by, exact).  The other squares
+ * are those of TRI_GOOD triangles, which hold no other generator, so by
+ * the argument at tri_square nothing else takes a part of it.  *done = 1
+ * when the cell is made; 0 when the general way must make it (c not
+ * unique, the polygon failing a check, a crowded square). */
+static cvt_status flip_cell(builder *B, const double *g, const fan *F, size_t e,
+                            const double *rx, const double *ry, const double *cx,
+                            const double *cy, poly *a, poly *b, int *done)
+{
+    const size_t m = F->m;
+    const double tol = B->tol;
+    const grid *gr = &B->gr;
+    *done = 0;
+    if (m < 4) return CVT_OK;
+    /* the triangles kept must be TRI_GOOD */
+    for (size_t k = 0; k < m; k++)
+        if (k != e && k != (e + m - 1) % m && B->tstate[F->tri[k]] != TRI_GOOD) return CVT_OK;
+    /* the ring from j_{e+1} round to j_{e-1}, and its centres: those of
+     * the fan's triangles (j_k, j_{k+1}) for k = e+1 .. e-2, then c */
+    cvt_idx ring[DUAL_MAX];
+    double rx2[DUAL_MAX + 1], ry2[DUAL_MAX + 1], cx2[DUAL_MAX], cy2[DUAL_MAX];
+    const size_t n2 = m - 1;
+    for (size_t k = 0; k < n2; k++) {
+        size_t o = (e + 1 + k) % m;
+        ring[k] = F->ring[o], rx2[k] = rx[o], ry2[k] = ry[o];
+        cx2[k] = cx[o], cy2[k] = cy[o];
+    }
+    rx2[n2] = rx2[0], ry2[n2] = ry2[0];
+    const double dx = rx2[n2 - 1], dy = ry2[n2 - 1], fx = rx2[0], fy = ry2[0];
+    double ccx, ccy;
+    if (!centre3(dx, dy, fx, fy, &ccx, &ccy)) return CVT_OK;
+    cx2[n2 - 1] = ccx, cy2[n2 - 1] = ccy;
+    chain ch[DUAL_MAX];
+    if (!dual_poly(B, g, ring, n2, a, ch, rx2, ry2, cx2, cy2, NULL)) return CVT_OK;
+    if (!inside_lines(ch, n2, a, tol)) return CVT_OK;
+    /* the generators in c's square, relative to x_i */
+    double r = linf(ccx, ccy), rd = linf(ccx - dx, ccy - dy), rf = linf(ccx - fx, ccy - fy);
+    r = r > rd ? r : rd, r = r > rf ? r : rf;
+    if (!(r <= 4.0 * (tol / (64.0 * DBL_EPSILON)))) return CVT_OK;
+    const double R = r + 5 * tol, mg = R + tol;
+    const double lx = ccx - R, hx = ccx + R, ly = ccy - R, hy = ccy + R;
+    size_t bx0 = bucket_x(gr, g[0] + ccx - mg), bx1 = bucket_x(gr, g[0] + ccx + mg);
+    size_t by0 = bucket_y(gr, g[1] + ccy - mg), by1 = bucket_y(gr, g[1] + ccy + mg);
+    size_t scan = 0;
+    for (size_t y = by0; y <= by1; y++)
+        scan += gr->start[y * gr->nx + bx1 + 1] - gr->start[y * gr->nx + bx0];
+    if (scan > GRID_MAX_SCAN) return CVT_OK;
+    const cvt_idx jd = ring[n2 - 1], jf = ring[0];
+    const double *xy = B->dt->xy;
+    octagon o;
+    B->neb = 0, B->oct_ok = 0;
+    for (size_t y = by0; y <= by1; y++) {
+        size_t q1 = gr->start[y * gr->nx + bx1 + 1];
+        for (size_t q = gr->start[y * gr->nx + bx0]; q < q1 && a->n; q++) {
+            double px = gr->xy[2 * q] - g[0], py = gr->xy[2 * q + 1] - g[1];
+            if (!(px >= lx && px <= hx && py >= ly && py <= hy)) continue;
+            cvt_idx j = gr->id[q];
+            if (j == jd || j == jf || xy + 2 * (size_t)j == g) continue;
+            int cut;
+            CVT_TRY(cut_by(B, a, b, g, gr->xy + 2 * q, &o, &cut));
+            if (cut) octagon_of(a, &o);
+        }
+    }
+    *done = a->n >= 3;
+    return CVT_OK;
+}
+
+/* The fast dual path: the walked fan F (ring, triangles tri[e] = (x_i,
+ * j_e, j_{e+1})), each triangle TRI_GOOD; the polygon of their centres
+ * (dual_poly) with every vertex inside each one-piece chain (inside_lines);
+ * a fan with TRI_NEAR triangles only through flip_cell.
+ * *done = 1 when that is the cell itself, certificate included (tri_square
+ * says why), or when flip_cell made it; else the general way must make it. */
+static cvt_status dual_fast(builder *B, const double *g, const fan *F, poly *a, poly *b,
+                            int *done)
 {
     const cvt_idx *ring = F->ring, *tri = F->tri;
     const size_t m = F->m;
@@ -1617,18 +1724,21 @@ static int dual_fast(builder *B, const double *g, const fan *F, poly *a)
     const double tol = B->tol;
     chain ch[DUAL_MAX];
     double cx[DUAL_MAX], cy[DUAL_MAX], rx[DUAL_MAX + 1], ry[DUAL_MAX + 1];
-    if (m < 3 || m > DUAL_MAX) return 0;
+    *done = 0;
+    if (m < 3 || m > DUAL_MAX) return CVT_OK;
     /* the ring first: tri_square then finds its vertices in cache */
     for (size_t e = 0; e < m; e++) {
         const double *p = xy + 2 * (size_t)ring[e];
         rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
     }
     rx[m] = rx[0], ry[m] = ry[0];
+    int near = 0;
     for (size_t e = 0; e < m; e++) {
         cvt_idx t = tri[e];
         unsigned st = B->tstate[t];
         if (st == 0) st = tri_square(B, t);
-        if (st != TRI_GOOD) return 0;
+        if (st == TRI_BAD) return CVT_OK;
+        near |= st == TRI_NEAR;
     }
     /* vertex 0 of tri[e] (x_i, j_e, j_{e+1} counter-clockwise, x_i at
      * corner k) is x_i (k = 0), j_{e+1} (k = 1) or j_e (k = 2), at
@@ -1643,15 +1753,13 @@ static int dual_fast(builder *B, const double *g, const fan *F, poly *a)
         size_t o = (size_t)(k != 0) * (1 + e + (k == 1));
         cx[e] = ox[o] + B->tc[2 * (size_t)tri[e]], cy[e] = oy[o] + B->tc[2 * (size_t)tri[e] + 1];
     }
-    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy)) return 0;
-    for (size_t e = 0; e < m; e++) {
-        const chain *h = ch + e;
-        if (h->np == 3) continue;
-        double nx = h->nx[0], ny = h->ny[0], c = h->c[0], tl = piece_tol(h, 0, tol);
-        for (size_t q = 0; q < a->n; q++)
-            if (nx * a->x[q] + ny * a->y[q] - c > tl) return 0;
-    }
-    return 1;
+    /* with a TRI_NEAR triangle the general way makes the cell, unless an
+     * edge walks backwards (flip_cell) */
+    size_t back;
+    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy, &back))
+        return back < m && near ? flip_cell(B, g, F, back, rx, ry, cx, cy, a, b, done) : CVT_OK;
+    *done = !near && inside_lines(ch, m, a, tol);
+    return CVT_OK;
 }
 
 enum { BATCH = 4 };
@@ -1776,7 +1884,12 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur, const 
     octagon o;
     double box[4];
     B->neb = 0, B->oct_ok = 0;
-    if (F->m && dual_fast(B, g, F, &a)) goto done;
+    if (F->m) {
+        int made;
+        CVT_TRY(dual_fast(B, g, F, &a, &b, &made));
+        if (made) goto done;
+        B->neb = 0, B->oct_ok = 0;
+    }
     /* the ring (a walked one is copied now) padded with i (in_list; the
      * reserve above left room) */
     if (F->m) memcpy(c->fan, F->ring, m * sizeof *c->fan);

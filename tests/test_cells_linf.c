@@ -24,6 +24,8 @@
 #include <string.h>
 
 #include "cvt_clip.h"
+#include "cvt_density.h"
+#include "cvt_lloyd.h"
 
 /* From cvt_cells_linf.c and cvt_pred_linf.c, until a header carries them. */
 int cvt_cells_linf_dominates(const double *a, const double *b, const double *y);
@@ -469,7 +471,8 @@ static cvt_status linf_cells_of(cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
  * triangulation (to 1e-12 of the domain's area each), and pass the
  * nearest-generator oracle.  Then the same points numbered along rows
  * (the cells are then walked in generator order and written in place)
- * give every generator the area it has in a random numbering. */
+ * give every generator the area it has in a random numbering.  The
+ * fixtures end with generators after L-inf Lloyd steps. */
 static void test_cells_any_triangulation(void)
 {
     fixture f[MAX_FIXTURES];
@@ -482,6 +485,41 @@ static void test_cells_any_triangulation(void)
         for (size_t i = 0; i < 2 * n; i++) f[nf].xy[i] = 1000.0 + cvt_rng_uniform(&r);
         snprintf(f[nf].name, sizeof f[nf].name, "random %zu at 1000", n);
         nf++;
+    }
+    /* generators after L-inf Lloyd iterations (uniform density, and the
+     * graded "cross" size field): four on one square are common there, the
+     * fans the fast path makes by the other diagonal (flip_cell) */
+    for (int field = 0; field < 2; field++) {
+        size_t n = 2000;
+        cvt_domain unit;
+        cvt_domain_init(&unit, NULL);
+        CHECK_OK(cvt_domain_box(&unit, 0, 0, 1, 1));
+        cvt_density *rho = NULL;
+        cvt_density_error derr;
+        CHECK_OK(cvt_density_new(field ? "cross" : "uniform",
+                                 field ? CVT_FIELD_SIZE : CVT_FIELD_DENSITY, NULL, &rho, &derr));
+        double *xy = NULL;
+        CHECK_OK(cvt_lloyd_sample(&unit, rho, n, 1, NULL, &xy));
+        cvt_params p = cvt_params_default();
+        p.norm = CVT_NORM_LINF, p.iters = 8, p.centroids = CVT_CENTROIDS_SERIAL;
+        cvt_lloyd *L = NULL;
+        char why[256];
+        CHECK_OK(cvt_lloyd_new(&p, &unit, rho, xy, n, &L, why, sizeof why));
+        for (int k = 0; k < 8; k++) {
+            cvt_iter_info info;
+            CHECK_OK(cvt_lloyd_step(L, &info));
+        }
+        size_t m = 0;
+        const double *pts = cvt_lloyd_points(L, &m);
+        f[nf].n = m, f[nf].xy = malloc(2 * m * sizeof(double));
+        memcpy(f[nf].xy, pts, 2 * m * sizeof(double));
+        snprintf(f[nf].name, sizeof f[nf].name, "%zu after 8 L-inf Lloyd steps, %s", m,
+                 field ? "cross" : "uniform");
+        nf++;
+        cvt_lloyd_delete(L);
+        free(xy);
+        cvt_density_delete(rho);
+        cvt_domain_free(&unit);
     }
     for (size_t k = 0; k < nf; k++) {
         size_t n = f[k].n;
