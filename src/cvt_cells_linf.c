@@ -32,15 +32,24 @@
  *      pieces, see dual_cell) and checked to be the ring's intersection;
  *      a fan that fails (not L-inf Delaunay there, ties, the domain's
  *      boundary) is clipped instead, nearest neighbour first;
- *   2. the certificate: a flood over triangles from i's fan that crosses
- *      every triangle whose bounding box meets the square |y - x_i| <= 2R.
- *      Each vertex it meets within 2R cuts the cell too.  The flood reaches
- *      every vertex of that square, whatever the triangulation (cell_of
- *      says why), and it adapts to the local density, which a fixed bucket
- *      grid does not (size fields grade the spacing by 50x and more).
+ *   2. the certificate: the generators of the grid's buckets (or, where
+ *      they are too crowded, those a flood over triangles from i's fan
+ *      finds: it crosses every triangle whose bounding box meets the
+ *      square |y - x_i| <= 2R, and reaches every vertex of that square,
+ *      whatever the triangulation, cell_of says why) that may take a part
+ *      of the cell cut it too.
+ * The fast path (dual_fast), taken by nearly every cell of an L-inf
+ * Delaunay triangulation: when every triangle of the fan has a unique
+ * circumsquare that holds no generator but its own three (tri_square, made
+ * once per triangle, with its centre, for the three cells that read it),
+ * the fan's polygon needs only its own checks (dual_poly): the squares'
+ * emptiness stands for both inside_all's ring test and the certificate.
+ * The fans are walked four at a time ahead of their cells (walk_fans).
  * Cells are made in the triangulation's insertion (Hilbert) order, so the
  * vertices and triangles a cell reads were mostly read by the cell before,
- * and moved into generator order at the end.
+ * and moved into generator order at the end; generators that are numbered
+ * along a curve already (the Lloyd engine's) are walked in their own order
+ * and their cells written in place.
  *
  * Each vertex is classified once per line with a tolerance scaled to the
  * domain (tol, times |n| for a line of normal n); values within it are
@@ -847,7 +856,15 @@ typedef struct builder {
     size_t neb;
     double ebx0[EB_MAX], ebx1[EB_MAX], eby0[EB_MAX], eby1[EB_MAX];
     int oct_ok; /* the certificate's octagon is that of the polygon */
+    /* per triangle, made when a fan first meets it (see tri_square):
+     * tstate 0 not yet, TRI_BAD, or TRI_GOOD with the centre of its
+     * circumsquare relative to its vertex 0 in tc[2t], tc[2t + 1]; or
+     * TRI_NEAR, a TRI_GOOD but for other generators in the square */
+    unsigned char *tstate;
+    double *tc;
 } builder;
+
+enum { TRI_BAD = 1, TRI_GOOD = 2, TRI_NEAR = 3 };
 
 /* Grid bucket counts above this send the certificate to the flood. */
 enum { GRID_MAX_SCAN = 96 };
@@ -872,13 +889,16 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     gr->x0 = dom->xmin, gr->y0 = dom->ymin;
     gr->ix = (double)gr->nx / w, gr->iy = (double)gr->ny / h;
     size_t words = (nbk + 1) + n + n + (n + 1) + nt;
-    size_t need = 2 * n + (words + 1) / 2;
+    size_t need = 2 * n + (words + 1) / 2 + 2 * nt + (nt + 7) / 8;
     if (need > c->cap_cc) CVT_TRY(cvt_grow(c->alloc, (void **)&c->cc, &c->cap_cc, need, sizeof(double)));
     double *pts = c->cc;
     cvt_idx *st = (cvt_idx *)(void *)(c->cc + 2 * n), *id = st + nbk + 1;
     *count = id + n;
     B->vmark = *count + n, B->tmark = B->vmark + n + 1;
     memset(B->vmark, 0, (n + 1 + nt) * sizeof *B->vmark);
+    B->tc = c->cc + 2 * n + (words + 1) / 2;
+    B->tstate = (unsigned char *)(void *)(B->tc + 2 * nt);
+    memset(B->tstate, 0, nt);
     memset(st, 0, (nbk + 1) * sizeof *st);
     const double *xy = dt->xy;
     /* the bucket of each point is kept in id[] until the placement */
@@ -1245,56 +1265,214 @@ static int inside_domain(const builder *B, const poly *a, const double *g)
     return 1;
 }
 
-/* The candidate polygon of the fan ring[0..m) (counter-clockwise, closed)
- * into *a, checked; 1 when it is D_{i,j_0} n .. n D_{i,j_{m-1}} (see the
- * comment above), 0 when the clipping must make the cell. */
-static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
-                     double box[4])
+/* The edge of the dual polygon on the chain of (x_i, b) (g = x_i), from
+ * the centre (x0, y0) to (x1, y1), both relative to x_i: 1 when both lie
+ * on the chain (on_chain) and the walk goes forwards; the bends strictly
+ * between them (w0, w1 say which of the two, in counter-clockwise order)
+ * into (b0x, b0y), (b1x, b1y).  The same numbers as chain_at, on_chain and
+ * chain_u give (each expression is theirs, less additions of zero and
+ * products by zero, which change no value that is compared or kept), kept
+ * in registers; of the chain only a one-piece line goes into *out (np,
+ * and piece 0 for inside_all). */
+static inline int dual_edge(const double *g, const double *b, double bx, double by, double x0,
+                            double y0, double x1, double y1, double tol, chain *out, double *b0x,
+                            double *b0y, double *b1x, double *b1y, int *w0, int *w1)
 {
+    /* (bx, by) = b - g rounded: its signs are those of the exact
+     * differences, and |bx| is the rounded |b[0] - g[0]| either way */
+    double mx = 0.5 * 0.0 + 0.5 * bx, my = 0.5 * 0.0 + 0.5 * by;
+    int sx = (bx > 0) - (bx < 0), sy = (by > 0) - (by < 0);
+    double fx = sx, fy = sy;
+    int w = 0;
+    if (sx != 0 && sy != 0) {
+        double u = fabs(bx), v = fabs(by);
+        w = u != v ? (u > v ? 1 : -1)
+                   : cvt_cmp_diff(sx > 0 ? b[0] : g[0], sx > 0 ? g[0] : b[0], sy > 0 ? b[1] : g[1],
+                                  sy > 0 ? g[1] : b[1]);
+    }
+    out->np = w == 0 ? 1 : 3;
+    if (w == 0) {
+        double c = fx * mx + fy * my, tl = (sx != 0 && sy != 0 ? SQRT2 : 1.0) * tol;
+        out->nx[0] = fx, out->ny[0] = fy, out->c[0] = c;
+        out->sc[0] = sx != 0 && sy != 0 ? SQRT2 : 1.0;
+        double u0 = -fy * x0 + fx * y0, u1 = -fy * x1 + fx * y1;
+        *w0 = *w1 = 0;
+        *b0x = *b0y = *b1x = *b1y = 0;
+        return (fabs(fx * x0 + fy * y0 - c) <= tl) & (fabs(fx * x1 + fy * y1 - c) <= tl) &
+               !(u0 > u1 + tol);
+    }
+    double dx = fabs(bx), dy = fabs(by);
+    /* the middle piece: x = mx (w > 0) or y = my, with its parameter u,
+     * and the bends */
+    double p0x, p0y, p1x, p1y, ua0, ua1, ub0, ub1, r0, r1;
+    if (w > 0) {
+        double s = 0.5 * (dx - dy);
+        p0x = p1x = mx;
+        p0y = sx > 0 ? my - s : my + s, p1y = sx > 0 ? my + s : my - s;
+        ub0 = fx * p0y, ub1 = fx * p1y, ua0 = fx * y0, ua1 = fx * y1;
+        double c1 = fx * mx;
+        r0 = fx * x0 - c1, r1 = fx * x1 - c1;
+    } else {
+        double s = 0.5 * (dy - dx);
+        p0y = p1y = my;
+        p0x = sy < 0 ? mx - s : mx + s, p1x = sy < 0 ? mx + s : mx - s;
+        ub0 = -fy * p0x, ub1 = -fy * p1x, ua0 = -fy * x0, ua1 = -fy * x1;
+        double c1 = fy * my;
+        r0 = fy * y0 - c1, r1 = fy * y1 - c1;
+    }
+    double c0 = fx * p0x + fy * p0y, c2 = fx * p1x + fy * p1y;
+    const double t1 = 1.0 * tol, t2 = SQRT2 * tol;
+    /* the piece of each centre: 0 before bend 0, 1 between, 2 after */
+    int q0 = (ua0 >= ub0) + (ua0 > ub1), q1 = (ua1 >= ub0) + (ua1 > ub1);
+    double d0 = fx * x0 + fy * y0 - (q0 == 0 ? c0 : c2);
+    double d1 = fx * x1 + fy * y1 - (q1 == 0 ? c0 : c2);
+    int ok0 = q0 == 1 ? fabs(r0) <= t1 : fabs(d0) <= t2;
+    int ok1 = q1 == 1 ? fabs(r1) <= t1 : fabs(d1) <= t2;
+    *b0x = p0x, *b0y = p0y, *b1x = p1x, *b1y = p1y;
+    *w0 = (ub0 > ua0) & (ub0 < ua1), *w1 = (ub1 > ua0) & (ub1 < ua1);
+    return ok0 & ok1 & !(ua0 > ua1 + tol);
+}
+
+/* dual_edge's results for the edges of a fan, dual_edges4 fills them. */
+typedef struct edges4 {
+    double p0x[EB_MAX], p0y[EB_MAX], p1x[EB_MAX], p1y[EB_MAX];
+    long long w0[EB_MAX], w1[EB_MAX], ok[EB_MAX], slow[EB_MAX];
+    long long back[EB_MAX]; /* on the chain at both ends, but walked backwards */
+} edges4;
+
+static inline v4d vsel(v4l m, v4d a, v4d b) { return (v4d)(((v4l)a & m) | ((v4l)b & ~m)); }
+
+static inline v4d vabs(v4d x)
+{
+    const v4l k = {INT64_MAX, INT64_MAX, INT64_MAX, INT64_MAX};
+    return (v4d)((v4l)x & k);
+}
+
+static inline void store4(double *p, v4d v) { memcpy(p, &v, sizeof v); }
+static inline void store4l(long long *p, v4l v) { memcpy(p, &v, sizeof v); }
+
+/* dual_edge on edges e .. e + 3: ring vertex (bx, by), from (x0, y0) to
+ * (x1, y1), all relative to x_i.  Each lane computes dual_edge's
+ * expressions for a three-piece chain, both cases (w > 0, w < 0) taken and
+ * one kept by a mask, so every value is the one dual_edge gives.  A lane
+ * whose chain is one piece or whose |dx| = |dy| needs the exact
+ * comparison (aligned, diagonal, or a rounded tie) is marked slow, for
+ * dual_edge itself. */
+static inline void dual_edges4(const double *RX, const double *RY, const double *SX,
+                               const double *SY, const double *EX, const double *EY, size_t e,
+                               double tol, edges4 *E)
+{
+    const v4d zero = {0, 0, 0, 0}, half = {0.5, 0.5, 0.5, 0.5}, one = {1, 1, 1, 1};
+    const v4d t1 = one * tol, t2 = (v4d){SQRT2, SQRT2, SQRT2, SQRT2} * tol;
+    v4d bx = load4(RX + e), by = load4(RY + e);
+    v4d x0 = load4(SX + e), y0 = load4(SY + e), x1 = load4(EX + e), y1 = load4(EY + e);
+    v4d mx = 0.5 * zero + half * bx, my = 0.5 * zero + half * by;
+    v4l gx = bx > zero, lx = bx < zero, gy = by > zero, ly = by < zero;
+    v4d fx = (v4d)(gx & (v4l)one) - (v4d)(lx & (v4l)one);
+    v4d fy = (v4d)(gy & (v4l)one) - (v4d)(ly & (v4l)one);
+    v4d u = vabs(bx), v = vabs(by);
+    v4l wp = u > v;
+    v4l slow = ~(gx | lx) | ~(gy | ly) | (u == v);
+    v4d s = half * vsel(wp, u - v, v - u);
+    v4d ymn = my - s, ypl = my + s, xmn = mx - s, xpl = mx + s;
+    v4d p0y = vsel(wp, vsel(gx, ymn, ypl), my), p1y = vsel(wp, vsel(gx, ypl, ymn), my);
+    v4d p0x = vsel(wp, mx, vsel(ly, xmn, xpl)), p1x = vsel(wp, mx, vsel(ly, xpl, xmn));
+    v4d sg = vsel(wp, fx, -fy), ta = vsel(wp, fx, fy);
+    v4d ub0 = sg * vsel(wp, p0y, p0x), ub1 = sg * vsel(wp, p1y, p1x);
+    v4d ua0 = sg * vsel(wp, y0, x0), ua1 = sg * vsel(wp, y1, x1);
+    v4d c1 = ta * vsel(wp, mx, my);
+    v4d r0 = ta * vsel(wp, x0, y0) - c1, r1 = ta * vsel(wp, x1, y1) - c1;
+    v4d c0 = fx * p0x + fy * p0y, c2 = fx * p1x + fy * p1y;
+    /* the piece of each centre: q = [u >= ub0] + [u > ub1] */
+    v4l ge0 = ua0 >= ub0, gt0 = ua0 > ub1, ge1 = ua1 >= ub0, gt1 = ua1 > ub1;
+    v4d d0 = fx * x0 + fy * y0 - vsel(~(ge0 | gt0), c0, c2);
+    v4d d1 = fx * x1 + fy * y1 - vsel(~(ge1 | gt1), c0, c2);
+    v4l mid0 = ge0 ^ gt0, mid1 = ge1 ^ gt1;
+    v4l ok0 = (mid0 & (vabs(r0) <= t1)) | (~mid0 & (vabs(d0) <= t2));
+    v4l ok1 = (mid1 & (vabs(r1) <= t1)) | (~mid1 & (vabs(d1) <= t2));
+    v4l back = ua0 > ua1 + tol, ok = ok0 & ok1 & ~back;
+    store4l(E->back + e, ok0 & ok1 & back);
+    store4(E->p0x + e, p0x), store4(E->p0y + e, p0y);
+    store4(E->p1x + e, p1x), store4(E->p1y + e, p1y);
+    store4l(E->w0 + e, (ub0 > ua0) & (ub0 < ua1));
+    store4l(E->w1 + e, (ub1 > ua0) & (ub1 < ua1));
+    store4l(E->ok + e, ok);
+    store4l(E->slow + e, slow);
+}
+
+/* The candidate polygon of the fan ring[0..m) (counter-clockwise, closed)
+ * with the centres cx, cy (relative to x_i) into *a, and the checks that
+ * need neither the squares nor the other generators: the centres on the
+ * chains (made into ch[0..m)), walked forwards, P star-shaped about the
+ * origin and strictly inside the domain.  0 when one fails. */
+static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
+                     chain *ch, const double *rx, const double *ry, const double *cx,
+                     const double *cy, size_t *back)
+{
+    if (back) *back = m;
     const double *xy = B->dt->xy;
     const double tol = B->tol;
-    chain ch[DUAL_MAX];
-    double cx[DUAL_MAX], cy[DUAL_MAX];
-    if (m < 3 || m > DUAL_MAX) return 0;
-    /* the ring relative to x_i, then the centres: a tie (a grid's sliding
-     * squares) fails here */
-    double rx[DUAL_MAX], ry[DUAL_MAX];
-    for (size_t e = 0; e < m; e++) {
-        const double *p = xy + 2 * (size_t)ring[e];
-        rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
-    }
-    for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1)
-        if (!centre3(rx[e], ry[e], rx[f], ry[f], cx + e, cy + e)) return 0;
-    /* the vertices as emit_if appends them, with the last one kept in
-     * registers: the merge test then waits on no load */
-    size_t nv = 0, cap = a->cap;
-    double lx = 0, ly = 0;
-    int over = 0;
-#define DUAL_EMIT(X_, Y_, WANT_)                                                              \
-    do {                                                                                      \
-        double x_ = (X_), y_ = (Y_);                                                          \
-        int keep_ = (WANT_) & !((nv != 0) & (fabs(x_ - lx) <= tol) & (fabs(y_ - ly) <= tol)); \
-        if (nv >= cap) {                                                                      \
-            over |= keep_;                                                                    \
-        } else {                                                                              \
-            a->x[nv] = x_, a->y[nv] = y_, nv += (size_t)keep_;                                \
-            lx = keep_ ? x_ : lx, ly = keep_ ? y_ : ly;                                       \
-        }                                                                                     \
-    } while (0)
+    /* at most 3 vertices a ring vertex, and the buffer holds 3 m + 4
+     * (cell_of reserves more): no capacity test */
+    if (3 * m + 4 > a->cap) return 0;
+    /* the edges four at a time (dual_edges4), into padded copies; the
+     * lanes past m repeat edge 0 */
+    double RX[EB_MAX], RY[EB_MAX], SX[EB_MAX], SY[EB_MAX], EX[EB_MAX], EY[EB_MAX];
     for (size_t e = 0, d = m - 1; e < m; d = e++) {
-        chain *h = ch + e;
-        chain_at(g, xy + 2 * (size_t)ring[e], h);
-        double ub[2] = {0, 0}, u0, u1;
-        if (h->np == 3) ub[0] = chain_u(h, h->bx[0], h->by[0]), ub[1] = chain_u(h, h->bx[1], h->by[1]);
-        if (!on_chain(h, ub, cx[d], cy[d], tol, &u0) || !on_chain(h, ub, cx[e], cy[e], tol, &u1))
-            return 0;
-        if (u0 > u1 + tol) return 0;
-        DUAL_EMIT(cx[d], cy[d], 1);
-        for (int k = 0; k + 1 < h->np; k++)
-            DUAL_EMIT(h->bx[k], h->by[k], (ub[k] > u0) & (ub[k] < u1));
+        RX[e] = rx[e], RY[e] = ry[e], SX[e] = cx[d], SY[e] = cy[d], EX[e] = cx[e], EY[e] = cy[e];
     }
-#undef DUAL_EMIT
-    a->n = nv, a->overflow |= over;
+    size_t m4 = (m + 3) & ~(size_t)3;
+    for (size_t e = m; e < m4; e++) {
+        RX[e] = RX[0], RY[e] = RY[0], SX[e] = SX[0], SY[e] = SY[0], EX[e] = EX[0], EY[e] = EY[0];
+    }
+    edges4 E;
+    for (size_t e = 0; e < m4; e += 4) dual_edges4(RX, RY, SX, SY, EX, EY, e, tol, &E);
+    double *PX = a->x, *PY = a->y;
+    size_t nv = 0;
+    for (size_t e = 0; e < m; e++) {
+        double b0x = E.p0x[e], b0y = E.p0y[e], b1x = E.p1x[e], b1y = E.p1y[e];
+        int w0 = E.w0[e] != 0, w1 = E.w1[e] != 0, ok = E.ok[e] != 0;
+        ch[e].np = 3;
+        if (E.slow[e])
+            ok = dual_edge(g, xy + 2 * (size_t)ring[e], rx[e], ry[e], SX[e], SY[e], EX[e], EY[e],
+                           tol, ch + e, &b0x, &b0y, &b1x, &b1y, &w0, &w1);
+        if (!ok) {
+            /* back: the first failing edge, when it is on its chain but
+             * walked backwards (see flip_cell) */
+            if (back && !E.slow[e] && E.back[e]) *back = e;
+            return 0;
+        }
+        /* the wanted vertices in order: each written at nv, counted when
+         * wanted */
+        PX[nv] = SX[e], PY[nv] = SY[e], nv++;
+        PX[nv] = b0x, PY[nv] = b0y, nv += (size_t)w0;
+        PX[nv] = b1x, PY[nv] = b1y, nv += (size_t)w1;
+    }
+    /* emit_if's merge: a vertex within tol (both coordinates) of the last
+     * one kept is dropped.  With no two consecutive wanted vertices that
+     * close, the usual case, every one is kept; else the merge is made one
+     * vertex after the other (the last one kept in registers) */
+    v4l near = {0, 0, 0, 0};
+    const v4l next = {1, 2, 3, 4};
+    const v4d tv = {tol, tol, tol, tol};
+    for (size_t q = 0; q + 1 < nv; q += 4) {
+        /* pairs (q + l, q + l + 1), lanes past the last pair masked (the
+         * buffer runs far past the polygon) */
+        v4d dx = load4(PX + q + 1) - load4(PX + q), dy = load4(PY + q + 1) - load4(PY + q);
+        near |= (vabs(dx) <= tv) & (vabs(dy) <= tv) & (next + (long long)q < (long long)nv);
+    }
+    if (near[0] | near[1] | near[2] | near[3]) {
+        size_t k = 1;
+        double lx = PX[0], ly = PY[0];
+        for (size_t q = 1; q < nv; q++) {
+            double x = PX[q], y = PY[q];
+            int keep = !((fabs(x - lx) <= tol) & (fabs(y - ly) <= tol));
+            PX[k] = x, PY[k] = y, k += (size_t)keep;
+            lx = keep ? x : lx, ly = keep ? y : ly;
+        }
+        nv = k;
+    }
+    a->n = nv;
     finish(a, tol);
     size_t n = a->n;
     if (n < 3 || a->overflow || n + 4 > a->cap) return 0;
@@ -1317,8 +1495,314 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
     }
     int ok = (okv[0] & okv[1] & okv[2] & okv[3]) != 0;
     long long turns = turnv[0] + turnv[1] + turnv[2] + turnv[3];
-    if (!ok || turns != 1 || (!B->box && !inside_domain(B, a, g))) return 0;
-    return inside_all(B, a, ch, rx, ry, cx, cy, m, tol, box);
+    return ok && turns == 1 && (B->box || inside_domain(B, a, g));
+}
+
+/* The candidate polygon of the fan ring[0..m) (counter-clockwise, closed)
+ * into *a, checked; 1 when it is D_{i,j_0} n .. n D_{i,j_{m-1}} (see the
+ * comment above), 0 when the clipping must make the cell. */
+static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
+                     double box[4])
+{
+    const double *xy = B->dt->xy;
+    chain ch[DUAL_MAX];
+    double cx[DUAL_MAX], cy[DUAL_MAX];
+    if (m < 3 || m > DUAL_MAX) return 0;
+    /* the ring relative to x_i, then the centres: a tie (a grid's sliding
+     * squares) fails here */
+    double rx[DUAL_MAX], ry[DUAL_MAX];
+    for (size_t e = 0; e < m; e++) {
+        const double *p = xy + 2 * (size_t)ring[e];
+        rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
+    }
+    for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1)
+        if (!centre3(rx[e], ry[e], rx[f], ry[f], cx + e, cy + e)) return 0;
+    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy, NULL)) return 0;
+    return inside_all(B, a, ch, rx, ry, cx, cy, m, B->tol, box);
+}
+
+/* The state of triangle t (tstate), made on first use: TRI_GOOD when its
+ * circumsquare is unique (centre3, computed relative to its vertex 0, the
+ * centre kept in tc), no larger than 4 times the domain's side, and
+ * no generator but its three vertices lies in that square grown by 5 tol;
+ * else TRI_BAD.  The grid holds every generator, and a square whose
+ * buckets hold more than GRID_MAX_SCAN of them is TRI_BAD too (the cells
+ * around it go the general way, whose flood fits dense clusters).
+ *
+ * Why a cell whose fan triangles are all TRI_GOOD needs neither the ring
+ * test of inside_all nor the certificate: the square S(c_e) those use is
+ * the computed centre c_e = (v0 - x_i) + tc (relative to x_i) with
+ * radius |c_e|; the one here is centred at v0 + tc with radius r, the
+ * largest distance to the three vertices.  Both differ from the exact
+ * ones by a few roundings of numbers no larger than 5 times the domain's
+ * side, that is by less than tol, so the square tested here grown by 5 tol
+ * holds S(c_e) grown by 4 tol.  Then every generator off the ring is
+ * outside every S(c_e) grown by 4 tol, where near_edges would have dropped
+ * it, and a ring vertex is inside the square of no fan triangle but its
+ * own two, where on_chain has put it on the boundary; so inside_all's ring
+ * test passes and the certificate would cut nothing.  A square that holds
+ * other generators is TRI_NEAR (flip_cell reads it). */
+static unsigned tri_square(builder *B, cvt_idx t)
+{
+    const double *xy = B->dt->xy;
+    const cvt_idx *v = B->dt->tri_v + 3 * (size_t)t;
+    const double tol = B->tol;
+    const grid *gr = &B->gr;
+    const double *o = xy + 2 * (size_t)v[0];
+    const double x0 = o[0], y0 = o[1];
+    double px = xy[2 * (size_t)v[1]] - x0, py = xy[2 * (size_t)v[1] + 1] - y0;
+    double qx = xy[2 * (size_t)v[2]] - x0, qy = xy[2 * (size_t)v[2] + 1] - y0;
+    double cx, cy;
+    unsigned st = TRI_BAD;
+    if (centre3(px, py, qx, qy, &cx, &cy)) {
+        double r = linf(cx, cy), rp = linf(cx - px, cy - py), rq = linf(cx - qx, cy - qy);
+        r = r > rp ? r : rp, r = r > rq ? r : rq;
+        /* tol is 64 DBL_EPSILON times the domain's larger side */
+        if (r <= 4.0 * (tol / (64.0 * DBL_EPSILON))) {
+            const double R = r + 5 * tol, m = R + tol;
+            /* the bucket range, bucket_x and bucket_y on the four sides
+             * at once (the same expressions lane by lane) */
+            const v4d side = {x0 + cx - m, x0 + cx + m, y0 + cy - m, y0 + cy + m};
+            const v4d gorg = {gr->x0, gr->x0, gr->y0, gr->y0}, gin = {gr->ix, gr->ix, gr->iy, gr->iy};
+            const v4d top = {(double)(gr->nx - 1), (double)(gr->nx - 1), (double)(gr->ny - 1),
+                             (double)(gr->ny - 1)};
+            const v4d zero = {0, 0, 0, 0};
+            v4d f = (side - gorg) * gin;
+            f = vsel(f <= zero, zero, vsel(f >= top, top, f));
+            v4l b = __builtin_convertvector(f, v4l);
+            const size_t bx0 = (size_t)b[0], bx1 = (size_t)b[1], by0 = (size_t)b[2], by1 = (size_t)b[3];
+            /* the three vertices are in the square (r is at least their
+             * distance from the centre, their differences from vertex 0
+             * are those above), so the square holds no other generator
+             * when it holds three.  Two slots at a time, (x, y, x, y) in a
+             * vector: each lane pair of a point inside the square adds -1
+             * twice; a row's odd last slot reads the next one, masked (the
+             * grid's coordinates are followed by its bucket starts in
+             * c->cc).  More than GRID_MAX_SCAN slots: TRI_BAD. */
+            const double lx = cx - R, hx = cx + R, ly = cy - R, hy = cy + R;
+            const v4d lo = {lx, ly, lx, ly}, hi = {hx, hy, hx, hy}, org = {x0, y0, x0, y0};
+            const v4l pair = {1, 0, 3, 2}, half = {0, 0, 1, 1};
+            v4l in = {0, 0, 0, 0};
+            size_t scan = 0;
+            for (size_t y = by0; y <= by1 && scan <= GRID_MAX_SCAN; y++) {
+                long long q0 = (long long)gr->start[y * gr->nx + bx0];
+                long long q1 = (long long)gr->start[y * gr->nx + bx1 + 1];
+                scan += (size_t)(q1 - q0);
+                if (scan > GRID_MAX_SCAN) break;
+                for (long long q = q0; q < q1; q += 2) {
+                    v4d d = load4(gr->xy + 2 * q) - org;
+                    v4l k = (d >= lo) & (d <= hi);
+                    in += k & __builtin_shuffle(k, pair) & (half + q < q1);
+                }
+            }
+            long long inside = -(in[0] + in[1] + in[2] + in[3]) / 2;
+            if (scan <= GRID_MAX_SCAN) st = inside == 3 ? TRI_GOOD : inside > 3 ? TRI_NEAR : TRI_BAD;
+        }
+    }
+    B->tc[2 * (size_t)t] = cx, B->tc[2 * (size_t)t + 1] = cy;
+    B->tstate[t] = (unsigned char)st;
+    return st;
+}
+
+/* A fan walked ahead of its cell: the ring and the triangles of a closed
+ * fan of at most DUAL_MAX triangles; m = 0 when the fan is open or longer
+ * (or anything is unusual), and cell_of walks it itself. */
+typedef struct fan {
+    cvt_idx ring[DUAL_MAX], tri[DUAL_MAX];
+    unsigned char corner[DUAL_MAX]; /* x_i's corner in tri[e] */
+    size_t m;
+} fan;
+
+/* The fast dual path: the walked fan F (ring, triangles tri[e] = (x_i,
+ * j_e, j_{e+1})), each triangle TRI_GOOD; the polygon of their
+ * centres (dual_poly) with, for each chain of one piece (the tie rule's
+ * line, which inside_all tests as a half-plane), every vertex inside it.
+ * 1 when that is the cell itself, certificate included (tri_square says
+ * why); 0 when the general way must make it. */
+/* The fan's one-piece chains (the tie rule's lines, which inside_all
+ * tests as half-planes): 1 when every vertex of *a is inside each. */
+static int inside_lines(const chain *ch, size_t m, const poly *a, double tol)
+{
+    for (size_t e = 0; e < m; e++) {
+        const chain *h = ch + e;
+        if (h->np == 3) continue;
+        double nx = h->nx[0], ny = h->ny[0], c = h->c[0], tl = piece_tol(h, 0, tol);
+        for (size_t q = 0; q < a->n; q++)
+            if (nx * a->x[q] + ny * a->y[q] - c > tl) return 0;
+    }
+    return 1;
+}
+
+/* The fan of F with the edge (x_i, j_e) walked backwards (dual_poly): the
+ * centres c_{e-1} and c_e of the triangles on either side both lie on the
+ * chain of j_e, in the wrong order.  This is what four generators on one
+ * square (or nearly) give, common after an L-inf Lloyd run: the fan's two
+ * triangles have empty squares, but the cell is that of the other
+ * diagonal, (j_{e-1}, j_{e+1}), and j_e takes nothing or a sliver.  So the
+ * cell is made as the dual polygon of the ring without j_e, with the
+ * centre c of (x_i, j_{e-1}, j_{e+1}) in place of the two, and every
+ * generator in c's square grown by 5 tol (j_e among them, on its boundary)
+ * but x_i, j_{e-1} and j_{e+1} cuts it (cut_by, exact).  The other squares
+ * are those of TRI_GOOD triangles, which hold no other generator, so by
+ * the argument at tri_square nothing else takes a part of it.  *done = 1
+ * when the cell is made; 0 when the general way must make it (c not
+ * unique, the polygon failing a check, a crowded square). */
+static cvt_status flip_cell(builder *B, const double *g, const fan *F, size_t e,
+                            const double *rx, const double *ry, const double *cx,
+                            const double *cy, poly *a, poly *b, int *done)
+{
+    const size_t m = F->m;
+    const double tol = B->tol;
+    const grid *gr = &B->gr;
+    *done = 0;
+    if (m < 4) return CVT_OK;
+    /* the triangles kept must be TRI_GOOD */
+    for (size_t k = 0; k < m; k++)
+        if (k != e && k != (e + m - 1) % m && B->tstate[F->tri[k]] != TRI_GOOD) return CVT_OK;
+    /* the ring from j_{e+1} round to j_{e-1}, and its centres: those of
+     * the fan's triangles (j_k, j_{k+1}) for k = e+1 .. e-2, then c */
+    cvt_idx ring[DUAL_MAX];
+    double rx2[DUAL_MAX + 1], ry2[DUAL_MAX + 1], cx2[DUAL_MAX], cy2[DUAL_MAX];
+    const size_t n2 = m - 1;
+    for (size_t k = 0; k < n2; k++) {
+        size_t o = (e + 1 + k) % m;
+        ring[k] = F->ring[o], rx2[k] = rx[o], ry2[k] = ry[o];
+        cx2[k] = cx[o], cy2[k] = cy[o];
+    }
+    rx2[n2] = rx2[0], ry2[n2] = ry2[0];
+    const double dx = rx2[n2 - 1], dy = ry2[n2 - 1], fx = rx2[0], fy = ry2[0];
+    double ccx, ccy;
+    if (!centre3(dx, dy, fx, fy, &ccx, &ccy)) return CVT_OK;
+    cx2[n2 - 1] = ccx, cy2[n2 - 1] = ccy;
+    chain ch[DUAL_MAX];
+    if (!dual_poly(B, g, ring, n2, a, ch, rx2, ry2, cx2, cy2, NULL)) return CVT_OK;
+    if (!inside_lines(ch, n2, a, tol)) return CVT_OK;
+    /* the generators in c's square, relative to x_i */
+    double r = linf(ccx, ccy), rd = linf(ccx - dx, ccy - dy), rf = linf(ccx - fx, ccy - fy);
+    r = r > rd ? r : rd, r = r > rf ? r : rf;
+    if (!(r <= 4.0 * (tol / (64.0 * DBL_EPSILON)))) return CVT_OK;
+    const double R = r + 5 * tol, mg = R + tol;
+    const double lx = ccx - R, hx = ccx + R, ly = ccy - R, hy = ccy + R;
+    size_t bx0 = bucket_x(gr, g[0] + ccx - mg), bx1 = bucket_x(gr, g[0] + ccx + mg);
+    size_t by0 = bucket_y(gr, g[1] + ccy - mg), by1 = bucket_y(gr, g[1] + ccy + mg);
+    size_t scan = 0;
+    for (size_t y = by0; y <= by1; y++)
+        scan += gr->start[y * gr->nx + bx1 + 1] - gr->start[y * gr->nx + bx0];
+    if (scan > GRID_MAX_SCAN) return CVT_OK;
+    const cvt_idx jd = ring[n2 - 1], jf = ring[0];
+    const double *xy = B->dt->xy;
+    octagon o;
+    B->neb = 0, B->oct_ok = 0;
+    for (size_t y = by0; y <= by1; y++) {
+        size_t q1 = gr->start[y * gr->nx + bx1 + 1];
+        for (size_t q = gr->start[y * gr->nx + bx0]; q < q1 && a->n; q++) {
+            double px = gr->xy[2 * q] - g[0], py = gr->xy[2 * q + 1] - g[1];
+            if (!(px >= lx && px <= hx && py >= ly && py <= hy)) continue;
+            cvt_idx j = gr->id[q];
+            if (j == jd || j == jf || xy + 2 * (size_t)j == g) continue;
+            int cut;
+            CVT_TRY(cut_by(B, a, b, g, gr->xy + 2 * q, &o, &cut));
+            if (cut) octagon_of(a, &o);
+        }
+    }
+    *done = a->n >= 3;
+    return CVT_OK;
+}
+
+/* The fast dual path: the walked fan F (ring, triangles tri[e] = (x_i,
+ * j_e, j_{e+1})), each triangle TRI_GOOD; the polygon of their centres
+ * (dual_poly) with every vertex inside each one-piece chain (inside_lines);
+ * a fan with TRI_NEAR triangles only through flip_cell.
+ * *done = 1 when that is the cell itself, certificate included (tri_square
+ * says why), or when flip_cell made it; else the general way must make it. */
+static cvt_status dual_fast(builder *B, const double *g, const fan *F, poly *a, poly *b,
+                            int *done)
+{
+    const cvt_idx *ring = F->ring, *tri = F->tri;
+    const size_t m = F->m;
+    const double *xy = B->dt->xy;
+    const double tol = B->tol;
+    chain ch[DUAL_MAX];
+    double cx[DUAL_MAX], cy[DUAL_MAX], rx[DUAL_MAX + 1], ry[DUAL_MAX + 1];
+    *done = 0;
+    if (m < 3 || m > DUAL_MAX) return CVT_OK;
+    /* the ring first: tri_square then finds its vertices in cache */
+    for (size_t e = 0; e < m; e++) {
+        const double *p = xy + 2 * (size_t)ring[e];
+        rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
+    }
+    rx[m] = rx[0], ry[m] = ry[0];
+    int near = 0;
+    for (size_t e = 0; e < m; e++) {
+        cvt_idx t = tri[e];
+        unsigned st = B->tstate[t];
+        if (st == 0) st = tri_square(B, t);
+        if (st == TRI_BAD) return CVT_OK;
+        near |= st == TRI_NEAR;
+    }
+    /* vertex 0 of tri[e] (x_i, j_e, j_{e+1} counter-clockwise, x_i at
+     * corner k) is x_i (k = 0), j_{e+1} (k = 1) or j_e (k = 2), at
+     * ox[0] = 0 or ox[1 + e + (k == 1)]: the choice indexes the array (a
+     * coin toss for the predictor) */
+    double ox[DUAL_MAX + 2], oy[DUAL_MAX + 2];
+    ox[0] = oy[0] = 0.0;
+    memcpy(ox + 1, rx, (m + 1) * sizeof *rx);
+    memcpy(oy + 1, ry, (m + 1) * sizeof *ry);
+    for (size_t e = 0; e < m; e++) {
+        unsigned k = F->corner[e];
+        size_t o = (size_t)(k != 0) * (1 + e + (k == 1));
+        cx[e] = ox[o] + B->tc[2 * (size_t)tri[e]], cy[e] = oy[o] + B->tc[2 * (size_t)tri[e] + 1];
+    }
+    /* with a TRI_NEAR triangle the general way makes the cell, unless an
+     * edge walks backwards (flip_cell) */
+    size_t back;
+    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy, &back))
+        return back < m && near ? flip_cell(B, g, F, back, rx, ry, cx, cy, a, b, done) : CVT_OK;
+    *done = !near && inside_lines(ch, m, a, tol);
+    return CVT_OK;
+}
+
+enum { BATCH = 4 };
+
+/* The fans of ids[0..k) (CVT_NONE: none), walked side by side, so that the
+ * loads of the k walks (each waits on the one before it) overlap; what the
+ * cells will read of each ring vertex and triangle is asked for on the
+ * way.  The ring comes as cell_of's own walk gives it. */
+static void walk_fans(const builder *B, const cvt_idx *ids, size_t k, fan *F)
+{
+    const cvt_dt *dt = B->dt;
+    const cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
+    const size_t nt = dt->n_tri;
+    cvt_idx t[BATCH], t0[BATCH];
+    int live[BATCH], left = 0;
+    for (size_t q = 0; q < k; q++) {
+        F[q].m = 0, live[q] = 0;
+        cvt_idx i = ids[q];
+        if (i == CVT_NONE || dt->dup_of[i] != i) continue;
+        t[q] = t0[q] = dt->vert_tri[i], live[q] = 1, left++;
+    }
+    while (left) {
+        for (size_t q = 0; q < k; q++) {
+            if (!live[q]) continue;
+            cvt_idx i = ids[q], u = t[q];
+            size_t m = F[q].m;
+            const cvt_idx *v = tv + 3 * (size_t)u;
+            int e1 = v[1] == i, e2 = v[2] == i;
+            if (u >= nt || !((v[0] == i) | e1 | e2) || m == DUAL_MAX) {
+                F[q].m = 0, live[q] = 0, left--;
+                continue;
+            }
+            int nk = 1 + e1 - e2;
+            cvt_idx j = v[nk];
+            F[q].ring[m] = j, F[q].tri[m] = u, F[q].m = m + 1;
+            F[q].corner[m] = (unsigned char)(e1 + 2 * e2);
+            __builtin_prefetch(dt->xy + 2 * (size_t)j);
+            __builtin_prefetch(B->tc + 2 * (size_t)u);
+            __builtin_prefetch(B->tstate + u);
+            t[q] = ta[3 * (size_t)u + nk];
+            if (t[q] == t0[q]) live[q] = 0, left--;
+        }
+    }
 }
 
 /* The cell of generator i (stamp s: its place in the order cells are made,
@@ -1351,7 +1835,7 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
  * triangle whose box meets Q (the Q of that moment, never smaller than the
  * final one), so it walks every such chain to v.  Nothing here asks the
  * triangulation to be Delaunay in any norm. */
-static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
+static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur, const fan *F)
 {
     const cvt_dt *dt = B->dt;
     const cvt_domain *dom = B->dom;
@@ -1364,11 +1848,15 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     const double *g = xy + 2 * (size_t)i;
     const double gx = g[0], gy = g[1];
 
-    /* the 1-ring, and one finite triangle of the fan to start a flood */
+    /* the 1-ring, and one finite triangle of the fan to start a flood:
+     * walked ahead (walk_fans) or here */
     cvt_idx t0 = dt->vert_tri[i], t = t0, seed = CVT_NONE;
     size_t m = 0;
     int closed = 1;
-    do {
+    if (F->m) {
+        /* seed: the last finite triangle, as the walk below leaves it */
+        m = F->m, seed = F->tri[m - 1];
+    } else do {
         const cvt_idx *v = tv + 3 * (size_t)t;
         /* i's corner k without a branch (which one is a coin toss), and
          * the next one, NXT(k) = 1 + [k == 1] - [k == 2] */
@@ -1385,9 +1873,6 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
         t = ta[3 * (size_t)t + nk];
     } while (t != t0);
     CVT_ASSERT(seed != CVT_NONE);
-    /* the ring padded with i (in_list) */
-    if (m + 8 > c->cap_fan) CVT_TRY(CVT_GROW(c->alloc, c->fan, c->cap_fan, 2 * m + 16));
-    for (size_t e = m; e < m + 8; e++) c->fan[e] = i;
     size_t nd = dom->loop_start[1];
     size_t ms = (nd > 3 * m ? nd : 3 * m) + 64;
     /* cvt_cells_reserve_scratch's own test, made here: it rarely grows */
@@ -1399,6 +1884,16 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
     octagon o;
     double box[4];
     B->neb = 0, B->oct_ok = 0;
+    if (F->m) {
+        int made;
+        CVT_TRY(dual_fast(B, g, F, &a, &b, &made));
+        if (made) goto done;
+        B->neb = 0, B->oct_ok = 0;
+    }
+    /* the ring (a walked one is copied now) padded with i (in_list; the
+     * reserve above left room) */
+    if (F->m) memcpy(c->fan, F->ring, m * sizeof *c->fan);
+    for (size_t e = m; e < m + 8; e++) c->fan[e] = i;
     if (!(closed && dual_cell(B, g, c->fan, m, &a, box))) {
         B->neb = 0;
         CVT_TRY(ring_cut(B, g, m, &a, &b));
@@ -1444,6 +1939,7 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur)
         }
     }
 
+done:
     CVT_ASSERT(!a.overflow && a.n >= 3);
     if (*cur + a.n > c->cap_v) CVT_TRY(cvt_cells_reserve_vertices(c, *cur, a.n));
     double *ox = c->vx + *cur, *oy = c->vy + *cur;
@@ -1475,6 +1971,25 @@ static inline void copy_cell(double *dst, const double *src, size_t m)
     memcpy(dst + m - 4, &v, sizeof v);
 }
 
+/* 1 when consecutive generators are near each other, as along a
+ * space-filling curve (the Lloyd engine numbers them so): their mean L1
+ * step is then of the order of the spacing sqrt(area / n), against a third
+ * of the extent or so for a random numbering; the line is drawn at 8
+ * spacings. */
+static int numbered_along_curve(const double *xy, size_t n)
+{
+    if (n < 2) return 1;
+    double xl = xy[0], xh = xy[0], yl = xy[1], yh = xy[1], step = 0;
+    for (size_t i = 1; i < n; i++) {
+        double x = xy[2 * i], y = xy[2 * i + 1];
+        step += fabs(x - xy[2 * i - 2]) + fabs(y - xy[2 * i - 1]);
+        xl = x < xl ? x : xl, xh = x > xh ? x : xh;
+        yl = y < yl ? y : yl, yh = y > yh ? y : yh;
+    }
+    double spacing = sqrt((xh - xl) * (yh - yl) / (double)n);
+    return step < 8.0 * spacing * (double)(n - 1);
+}
+
 cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
 {
     size_t n = dt->n_points;
@@ -1491,13 +2006,45 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
     uint32_t *count;
     CVT_TRY(build_grid(&B, &count));
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, 16 * n + 64));
+    if (numbered_along_curve(dt->xy, n)) {
+        /* the generators' own order is as local as the insertion order:
+         * cells made in it and written where they belong */
+        size_t cur = 0, made = 0;
+        fan F[BATCH];
+        cvt_idx ids[BATCH];
+        for (size_t i0 = 0; i0 < n; i0 += BATCH) {
+            size_t kb = n - i0 < BATCH ? n - i0 : BATCH;
+            for (size_t q = 0; q < kb; q++) ids[q] = (cvt_idx)(i0 + q);
+            walk_fans(&B, ids, kb, F);
+            for (size_t q = 0; q < kb; q++) {
+                size_t i = i0 + q;
+                if (i + 8 < n) {
+                    __builtin_prefetch(dt->vert_tri + i + 8);
+                    cvt_idx t = dt->vert_tri[i + 4];
+                    if (t != CVT_NONE) {
+                        __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
+                        __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
+                    }
+                }
+                c->start[i] = (cvt_idx)cur;
+                if (dt->dup_of[i] != i) continue;
+                CVT_TRY(cell_of(&B, (cvt_idx)i, (uint32_t)(i + 1), &cur, F + q));
+                made++;
+            }
+        }
+        c->start[n] = (cvt_idx)cur;
+        c->n_clipped = made;
+        return CVT_OK;
+    }
     /* cells are made in insertion order (neighbours are near in memory)
      * into vx, vy, their sizes in count (in that order) and in start (by
      * generator)... */
     for (size_t i = 0; i < n; i++) c->start[i] = 0;
     size_t cur = 0, made = 0;
+    fan F[BATCH];
     for (size_t k = 0; k < n; k++) {
         cvt_idx i = dt->order[k];
+        if (k % BATCH == 0) walk_fans(&B, dt->order + k, n - k < BATCH ? n - k : BATCH, F);
         if (k + 8 < n) {
             /* the next cells' generators are far apart in memory */
             cvt_idx f = dt->order[k + 8];
@@ -1510,12 +2057,14 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
             if (t != CVT_NONE) {
                 __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
                 __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
+                __builtin_prefetch(B.tc + 2 * (size_t)t);
+                __builtin_prefetch(B.tstate + t);
             }
         }
         count[k] = 0;
         if (dt->dup_of[i] != i) continue;
         size_t c0 = cur;
-        CVT_TRY(cell_of(&B, i, (uint32_t)(k + 1), &cur));
+        CVT_TRY(cell_of(&B, i, (uint32_t)(k + 1), &cur, F + k % BATCH));
         c->start[i] = (cvt_idx)(cur - c0);
         count[k] = (uint32_t)(cur - c0);
         made++;
@@ -1536,18 +2085,20 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
         c->start[i] = (cvt_idx)pos;
         pos += k;
     }
+    /* the places of the cells, in the order they were made, first (the
+     * flood's vertex marks are free now): loads that wait on nothing */
+    uint32_t *place = B.vmark;
+    for (size_t k = 0; k < n; k++) place[k] = c->start[dt->order[k]];
     for (size_t k = 0, src = 0; k < n; k++) {
         if (k + 16 < n) {
             /* the places of the cells to come are far apart: asked for
-             * ahead (the offset a few cells earlier still) */
-            size_t f = c->start[dt->order[k + 16]];
-            __builtin_prefetch(c->sx + f, 1);
-            __builtin_prefetch(c->sy + f, 1);
-            __builtin_prefetch(c->start + dt->order[k + 32 < n ? k + 32 : k]);
+             * ahead */
+            __builtin_prefetch(c->sx + place[k + 16], 1);
+            __builtin_prefetch(c->sy + place[k + 16], 1);
         }
         size_t m = count[k];
         if (!m) continue;
-        size_t dst = c->start[dt->order[k]];
+        size_t dst = place[k];
         copy_cell(c->sx + dst, c->vx + src, m);
         copy_cell(c->sy + dst, c->vy + src, m);
         src += m;
