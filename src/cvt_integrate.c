@@ -33,12 +33,13 @@
  * is one member of a one-parameter family (first orbit a = 0.059 fixed).
  * A requested degree without a rule of its own gets the next one up.
  *
- * Evaluation of a non-uniform rho: the quadrature points of many triangles
- * are collected into one block of up to CVT_DENSITY_BLOCK points, evaluated
- * by a single cvt_density_eval call, checked (finite and >= 0, else
- * CVT_ERR_INPUT), then reduced into the cells through a list of "tasks"
- * (one per triangle or piece).  Nothing is allocated after
- * cvt_moments_reserve; the block lives on the stack (about 40 KB).
+ * Evaluation of a non-uniform rho: the triangles (and pieces) of many
+ * cells are collected as "tasks" into one block of up to QB_POINTS
+ * quadrature points, evaluated by cvt_density_eval in slices, checked
+ * (finite and >= 0, else CVT_ERR_INPUT), reduced per task and then added
+ * into the cells in task order (see the block section below).  Nothing is
+ * allocated after cvt_moments_reserve; the block lives on the stack (about
+ * 32 KB).
  */
 #include "cvt_integrate.h"
 
@@ -459,37 +460,80 @@ static cvt_status integrate_uniform(const cvt_cells *cells,
 
 /* ---- general density: blocked quadrature ----
  *
- * A block holds up to T = CVT_DENSITY_BLOCK / n_points tasks, point-major:
- * point k of task t sits at k * T + t.  The reduction then runs over tasks
- * with unit stride (it vectorises, and has no long dependency chain), and
- * per task it forms the rule's sums
- *   m = sum w r, s1 = sum w l1 r, s2 = sum w l2 r,
- *   t11 = sum w l1^2 r, t12 = sum w l1 l2 r, t22 = sum w l2^2 r,
- * from which, with p = l1 a + l2 b,
- *   sum w r p_x = s1 ax + s2 bx,
- *   sum w r p_x^2 = t11 ax^2 + 2 t12 ax bx + t22 bx^2   (and y alike). */
+ * Fan triangles (and, for the L-inf energy, the pieces of cut ones) are
+ * gathered as "tasks" into a block of up to T tasks, T a multiple of 8, in
+ * cell order.  A full block is processed in four passes, each a loop over
+ * the tasks with unit stride:
+ * 1. the quadrature points, point-major (point k of task t at k * T + t):
+ *    p = g + (l1 a + l2 b);
+ * 2. rho at all np * T points, in slices of CVT_DENSITY_BLOCK (each a
+ *    multiple of 8 points, so the density works in place);
+ * 3. per task, the rule's sums, kept in registers over the points
+ *      m = sum w r, s1 = sum w l1 r, s2 = sum w l2 r,
+ *      t11 = sum w l1^2 r, t12 = sum w l1 l2 r, t22 = sum w l2^2 r,
+ *    and from them, with p = l1 a + l2 b and A the signed area,
+ *      A sum w r = A m,  A sum w r p_x = A (s1 ax + s2 bx),
+ *      A sum w r p_x^2 = A qx,  qx = t11 ax^2 + 2 t12 ax bx + t22 bx^2
+ *    (and y alike), written per task;
+ * 4. a scalar pass adding the tasks into their cells, in task order.
+ * Passes 1 and 3 run on groups of 4 tasks (GNU vector extensions); slots
+ * that a short block leaves unused hold valid points from earlier blocks
+ * (or from the set-up), are computed along and never read.  A cell is
+ * written once, when its last task is in: its sums carry over from one
+ * block to the next, so they do not depend on where blocks end (and are the
+ * same with and without want_linf, see test_linf_flag). */
 
 enum { TASK_MOMENTS = 1, TASK_EINF_X = 2, TASK_EINF_Y = 4 };
-#define LANES 4
-#define SLACK (CVT_DENSITY_BLOCK + LANES)
+/* points a block holds (a multiple of CVT_DENSITY_BLOCK is not needed:
+ * every slice is a multiple of 8), and the most tasks */
+#define QB_POINTS 512
+#define QB_TASKS 128
+
+typedef double v4d __attribute__((vector_size(4 * sizeof(double))));
+typedef long long v4l __attribute__((vector_size(4 * sizeof(long long))));
+
+/* Loads and stores of 4 doubles at a 32-byte aligned address (every array
+ * of the block is aligned, and every index is a multiple of 4). */
+static inline v4d ld4(const double *p)
+{
+    v4d v;
+    memcpy(&v, __builtin_assume_aligned(p, 32), sizeof v);
+    return v;
+}
+
+static inline void st4(double *p, v4d v)
+{
+    memcpy(__builtin_assume_aligned(p, 32), &v, sizeof v);
+}
 
 typedef struct block {
     const cvt_density *rho;
     int np, cap;                        /* points per task, tasks per block */
-    int n_eval;                         /* np * cap rounded up to 8 */
     int nt;                             /* tasks in use */
     int want_linf;
     double l1[MAX_RULE_POINTS], l2[MAX_RULE_POINTS];
-    double w[MAX_RULE_POINTS], w1[MAX_RULE_POINTS], w2[MAX_RULE_POINTS];
-    double w11[MAX_RULE_POINTS], w12[MAX_RULE_POINTS], w22[MAX_RULE_POINTS];
-    double px[CVT_DENSITY_BLOCK], py[CVT_DENSITY_BLOCK]; /* absolute */
-    double val[SLACK];
-    /* per task */
-    double ax[CVT_DENSITY_BLOCK], ay[CVT_DENSITY_BLOCK];
-    double bx[CVT_DENSITY_BLOCK], by[CVT_DENSITY_BLOCK];
-    double area[CVT_DENSITY_BLOCK];     /* signed area of the triangle */
-    cvt_idx cell[CVT_DENSITY_BLOCK];
-    int kind[CVT_DENSITY_BLOCK];
+    /* w, w l1, w l2, w l1^2, w l1 l2, w l2^2 of each point, in 4 lanes */
+    v4d wk[MAX_RULE_POINTS][6];
+    _Alignas(32) double px[QB_POINTS];  /* absolute */
+    _Alignas(32) double py[QB_POINTS];
+    _Alignas(32) double val[QB_POINTS];
+    /* per task: apex, edge ends relative to it, signed area */
+    _Alignas(32) double gx[QB_TASKS];
+    _Alignas(32) double gy[QB_TASKS];
+    _Alignas(32) double ax[QB_TASKS];
+    _Alignas(32) double ay[QB_TASKS];
+    _Alignas(32) double bx[QB_TASKS];
+    _Alignas(32) double by[QB_TASKS];
+    _Alignas(32) double area[QB_TASKS];
+    /* per task, from pass 3: A m, A sum w r p_x, ..., A qx, A qy */
+    _Alignas(32) double cm[QB_TASKS];
+    _Alignas(32) double cx[QB_TASKS];
+    _Alignas(32) double cy[QB_TASKS];
+    _Alignas(32) double c2[QB_TASKS];
+    _Alignas(32) double cqx[QB_TASKS];
+    _Alignas(32) double cqy[QB_TASKS];
+    cvt_idx cell[QB_TASKS];
+    unsigned char kind[QB_TASKS];
     cvt_moments *out;
     const double *gen_xy;
     cvt_idx cur;                        /* the cell being summed, or CVT_NONE */
@@ -517,72 +561,111 @@ static void finish_cell(block *b)
     b->sm = b->sx = b->sy = b->s2 = b->sinf = 0;
 }
 
-/* Evaluates rho on the block and adds every task into its cell.  Returns 0
- * when a value was negative or not finite. */
-static int flush(block *b)
+/* Passes 1 and 2: the quadrature points of tasks [0, ng) and rho at every
+ * point of the block. */
+static void eval_points(block *b, int ng)
+{
+    const int np = b->np, T = b->cap;
+    for (int k = 0; k < np; k++) {
+        const double l1 = b->l1[k], l2 = b->l2[k];
+        double *px = b->px + k * T, *py = b->py + k * T;
+        for (int t = 0; t < ng; t += 4) {
+            const v4d ax = ld4(b->ax + t), bx = ld4(b->bx + t);
+            const v4d ay = ld4(b->ay + t), by = ld4(b->by + t);
+            st4(px + t, ld4(b->gx + t) + (l1 * ax + l2 * bx));
+            st4(py + t, ld4(b->gy + t) + (l1 * ay + l2 * by));
+        }
+    }
+    const int n = np * T;
+    for (int o = 0; o < n; o += CVT_DENSITY_BLOCK) {
+        const int m = n - o < CVT_DENSITY_BLOCK ? n - o : CVT_DENSITY_BLOCK;
+        cvt_density_eval(b->rho, (size_t)m, b->px + o, b->py + o, b->val + o);
+    }
+}
+
+/* Pass 3 on tasks [0, ng).  Returns 0 when a value of a task in use was
+ * negative or not finite (a NaN or infinity makes m NaN or infinite: the
+ * weights are positive). */
+static int reduce_tasks(block *b, int ng)
 {
     const int np = b->np, T = b->cap, nt = b->nt;
+    v4l bad = {0, 0, 0, 0};
+    for (int t = 0; t < ng; t += 4) {
+        v4d m = {0, 0, 0, 0}, s1 = m, s2 = m, t11 = m, t12 = m, t22 = m;
+        v4l neg = {0, 0, 0, 0};
+        const double *v = b->val + t;
+        for (int k = 0; k < np; k++) {
+            const v4d r = ld4(v + k * T);
+            const v4d *w = b->wk[k];
+            m += w[0] * r;
+            s1 += w[1] * r;
+            s2 += w[2] * r;
+            t11 += w[3] * r;
+            t12 += w[4] * r;
+            t22 += w[5] * r;
+            neg |= r < 0.0;
+        }
+        const v4l lane = {t, t + 1, t + 2, t + 3};
+        bad |= (neg | ~(m <= DBL_MAX)) & (lane < nt);
+        const v4d ax = ld4(b->ax + t), ay = ld4(b->ay + t);
+        const v4d bx = ld4(b->bx + t), by = ld4(b->by + t);
+        const v4d A = ld4(b->area + t);
+        const v4d qx = t11 * (ax * ax) + 2.0 * t12 * (ax * bx) + t22 * (bx * bx);
+        const v4d qy = t11 * (ay * ay) + 2.0 * t12 * (ay * by) + t22 * (by * by);
+        st4(b->cm + t, A * m);
+        st4(b->cx + t, A * (s1 * ax + s2 * bx));
+        st4(b->cy + t, A * (s1 * ay + s2 * by));
+        st4(b->c2 + t, A * (qx + qy));
+        st4(b->cqx + t, A * qx);
+        st4(b->cqy + t, A * qy);
+    }
+    return !(bad[0] | bad[1] | bad[2] | bad[3]);
+}
+
+/* Evaluates the block and adds every task into its cell.  Returns 0 on a
+ * negative or non-finite density value. */
+static int flush(block *b)
+{
+    const int nt = b->nt;
     if (nt == 0) return 1;
-    /* The whole block is evaluated, rounded up to a multiple of 8 points
-     * (the density then writes into val in place): slots that this block
-     * leaves unused hold earlier points, all valid, so rows stay T apart. */
-    cvt_density_eval(b->rho, (size_t)b->n_eval, b->px, b->py, b->val);
-    /* Loops below run over whole groups of LANES tasks (slack at the end of
-     * the arrays takes the overrun), which lets gcc -O2 vectorise them. */
-    const int ntl = LANES * ((nt + LANES - 1) / LANES);
-    /* local arrays: provably unaliased, so the loops vectorise */
-    double m[SLACK], s1[SLACK], s2[SLACK], t11[SLACK], t12[SLACK], t22[SLACK];
-    double lo[SLACK];
-    for (int t = 0; t < ntl; t++) {
-        m[t] = s1[t] = s2[t] = t11[t] = t12[t] = t22[t] = 0;
-        lo[t] = DBL_MAX;
-    }
-    for (int k = 0; k < np; k++) {
-        const double *v = b->val + k * T;
-        const double w = b->w[k], wa = b->w1[k], wb = b->w2[k];
-        const double w11 = b->w11[k], w12 = b->w12[k], w22 = b->w22[k];
-        for (int t = 0; t < ntl; t++) {
-            const double r = v[t];
-            m[t] += w * r;
-            s1[t] += wa * r;
-            s2[t] += wb * r;
-            t11[t] += w11 * r;
-            t12[t] += w12 * r;
-            t22[t] += w22 * r;
-            lo[t] = r < lo[t] ? r : lo[t];
+    const int ng = (nt + 3) & ~3;
+    eval_points(b, ng);
+    if (!reduce_tasks(b, ng)) return 0;
+    /* pass 4: tasks come in cell order */
+    double sm = b->sm, sx = b->sx, sy = b->sy, s2 = b->s2, sinf = b->sinf;
+    if (!b->want_linf) {
+        for (int t = 0; t < nt; t++) {
+            if (b->cell[t] != b->cur) {
+                b->sm = sm, b->sx = sx, b->sy = sy, b->s2 = s2;
+                finish_cell(b);
+                sm = sx = sy = s2 = 0;
+                b->cur = b->cell[t];
+            }
+            sm += b->cm[t];
+            sx += b->cx[t];
+            sy += b->cy[t];
+            s2 += b->c2[t];
+        }
+    } else {
+        for (int t = 0; t < nt; t++) {
+            if (b->cell[t] != b->cur) {
+                b->sm = sm, b->sx = sx, b->sy = sy, b->s2 = s2, b->sinf = sinf;
+                finish_cell(b);
+                sm = sx = sy = s2 = sinf = 0;
+                b->cur = b->cell[t];
+            }
+            const int kind = b->kind[t];
+            if (kind & TASK_MOMENTS) {
+                sm += b->cm[t];
+                sx += b->cx[t];
+                sy += b->cy[t];
+                s2 += b->c2[t];
+            }
+            if (kind & TASK_EINF_X) sinf += b->cqx[t];
+            if (kind & TASK_EINF_Y) sinf += b->cqy[t];
         }
     }
-    /* A NaN or infinite value makes m NaN or infinite (weights are
-     * positive); a negative one shows in lo. */
-    int ok = 1;
-    for (int t = 0; t < nt; t++) ok &= (lo[t] >= 0.0) & (m[t] <= DBL_MAX);
-    if (!ok) return 0;
-    /* Tasks come in cell order.  The running sums of the current cell
-     * carry over from one block to the next, and a cell is written once,
-     * when its last task is in: its sums then do not depend on where the
-     * blocks happened to end (so they are the same with and without
-     * want_linf, see test_linf_flag). */
-    for (int t = 0; t < nt; t++) {
-        if (b->cell[t] != b->cur) {
-            finish_cell(b);
-            b->cur = b->cell[t];
-        }
-        const double ax = b->ax[t], ay = b->ay[t], bx = b->bx[t], by = b->by[t];
-        const double A = b->area[t];
-        const double qx = t11[t] * (ax * ax) + 2.0 * t12[t] * (ax * bx) +
-                          t22[t] * (bx * bx);
-        const double qy = t11[t] * (ay * ay) + 2.0 * t12[t] * (ay * by) +
-                          t22[t] * (by * by);
-        const int kind = b->kind[t];
-        if (kind & TASK_MOMENTS) {
-            b->sm += A * m[t];
-            b->sx += A * (s1[t] * ax + s2[t] * bx);
-            b->sy += A * (s1[t] * ay + s2[t] * by);
-            b->s2 += A * (qx + qy);
-        }
-        if (kind & TASK_EINF_X) b->sinf += A * qx;
-        if (kind & TASK_EINF_Y) b->sinf += A * qy;
-    }
+    b->sm = sm, b->sx = sx, b->sy = sy, b->s2 = s2, b->sinf = sinf;
     b->nt = 0;
     return 1;
 }
@@ -593,18 +676,16 @@ static inline int emit(block *b, size_t i, double gx, double gy, double ax,
                        double ay, double bx, double by, double area, int kind)
 {
     if (b->nt == b->cap && !flush(b)) return 0;
-    const int t = b->nt++, T = b->cap;
-    for (int k = 0; k < b->np; k++) {
-        b->px[k * T + t] = gx + (b->l1[k] * ax + b->l2[k] * bx);
-        b->py[k * T + t] = gy + (b->l1[k] * ay + b->l2[k] * by);
-    }
+    const int t = b->nt++;
+    b->gx[t] = gx;
+    b->gy[t] = gy;
     b->ax[t] = ax;
     b->ay[t] = ay;
     b->bx[t] = bx;
     b->by[t] = by;
     b->area[t] = area;
     b->cell[t] = (cvt_idx)i;
-    b->kind[t] = kind;
+    b->kind[t] = (unsigned char)kind;
     return 1;
 }
 
@@ -616,8 +697,8 @@ static cvt_status integrate_quadrature(const cvt_cells *cells,
     block b;
     b.rho = rho;
     b.np = r->n;
-    b.cap = CVT_DENSITY_BLOCK / r->n;
-    b.n_eval = (b.np * b.cap + 7) / 8 * 8;
+    b.cap = (QB_POINTS / r->n) & ~7;
+    if (b.cap > QB_TASKS) b.cap = QB_TASKS;
     b.nt = 0;
     b.want_linf = want_linf;
     b.out = out;
@@ -630,20 +711,22 @@ static cvt_status integrate_quadrature(const cvt_cells *cells,
         const double w = r->w[k];
         b.l1[k] = l1;
         b.l2[k] = l2;
-        b.w[k] = w;
-        b.w1[k] = w * l1;
-        b.w2[k] = w * l2;
-        b.w11[k] = w * (l1 * l1);
-        b.w12[k] = w * (l1 * l2);
-        b.w22[k] = w * (l2 * l2);
+        const double wk[6] = {w, w * l1, w * l2, w * (l1 * l1),
+                              w * (l1 * l2), w * (l2 * l2)};
+        for (int j = 0; j < 6; j++)
+            b.wk[k][j] = (v4d){wk[j], wk[j], wk[j], wk[j]};
     }
-    /* slots a short block leaves unused get evaluated too: give them a
-     * point where rho is defined */
-    for (int k = 0; k < CVT_DENSITY_BLOCK; k++) {
+    /* slots a short block leaves unused are computed too: give them a
+     * point where rho is defined (a task of zero size at generator 0) */
+    for (int t = 0; t < QB_TASKS; t++) {
+        b.gx[t] = gen_xy[0];
+        b.gy[t] = gen_xy[1];
+        b.ax[t] = b.ay[t] = b.bx[t] = b.by[t] = b.area[t] = 0;
+    }
+    for (int k = 0; k < QB_POINTS; k++) {
         b.px[k] = gen_xy[0];
         b.py[k] = gen_xy[1];
     }
-    for (int k = CVT_DENSITY_BLOCK; k < SLACK; k++) b.val[k] = 0;
     const cvt_idx *start = cells->start;
     const double *vx = cells->vx, *vy = cells->vy;
     for (size_t i = 0; i < cells->n; i++) {

@@ -700,6 +700,118 @@ static void test_linf_flag(void)
     cvt_density_delete(d);
 }
 
+/* A cell's results do not depend on its neighbours: the cells integrated
+ * all at once (where a cell's triangles may straddle the internal blocks of
+ * evaluation points, and cells of up to 60 vertices take several blocks of
+ * the larger rules) equal, bit for bit, each cell integrated alone, for
+ * every rule and both settings of want_linf.  Repeated calls give the same
+ * bits. */
+static void test_cells_independent(void)
+{
+    cvt_density *d = density("1 + x*y + 0.5*sin(3*x)", CVT_FIELD_DENSITY);
+    if (!d) return;
+    enum { NC = 150 };
+    static double cx_[NC][MAXV], cy_[NC][MAXV], g_[NC][2];
+    static int nv_[NC];
+    cvt_rng rng;
+    cvt_rng_seed(&rng, 11);
+    for (int c = 0; c < NC; c++) {
+        g_[c][0] = cvt_rng_uniform(&rng);
+        g_[c][1] = cvt_rng_uniform(&rng);
+        if (c % 17 == 3) {
+            /* a many-sided star */
+            const int n = 40 + (int)(cvt_rng_uniform(&rng) * 21);
+            for (int k = 0; k < n; k++) {
+                const double th = 2 * PI * (k + 0.5 * cvt_rng_uniform(&rng)) / n;
+                const double rad = 0.03 * (0.6 + 0.4 * cvt_rng_uniform(&rng));
+                cx_[c][k] = g_[c][0] + rad * cos(th);
+                cy_[c][k] = g_[c][1] + rad * sin(th);
+            }
+            nv_[c] = n;
+        } else {
+            nv_[c] = random_star(&rng, g_[c][0], g_[c][1], 0.03, 0.5, cx_[c],
+                                 cy_[c]);
+        }
+    }
+    size_t nd;
+    const int *deg = cvt_quadrature_degrees(&nd);
+    cvt_moments all, one, again;
+    cvt_moments_init(&all, NULL);
+    cvt_moments_init(&one, NULL);
+    cvt_moments_init(&again, NULL);
+    for (size_t r = 0; r < nd; r++)
+        for (int linf = 0; linf <= 1; linf++) {
+            fx_reset();
+            for (int c = 0; c < NC; c++)
+                fx_add(cx_[c], cy_[c], nv_[c], g_[c][0], g_[c][1]);
+            CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, d, deg[r], linf, &all));
+            CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, d, deg[r], linf, &again));
+            int same = 1;
+            for (int c = 0; c < NC; c++) {
+                same &= all.mass[c] == again.mass[c] && all.mx[c] == again.mx[c] &&
+                        all.my[c] == again.my[c] && all.e2[c] == again.e2[c] &&
+                        (!linf || all.einf[c] == again.einf[c]);
+            }
+            CHECK_MSG(same, "degree %d, linf %d: repeated call differs", deg[r], linf);
+            int alone = 1;
+            for (int c = 0; c < NC; c++) {
+                fx_reset();
+                fx_add(cx_[c], cy_[c], nv_[c], g_[c][0], g_[c][1]);
+                CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, d, deg[r], linf, &one));
+                alone &= all.mass[c] == one.mass[0] && all.mx[c] == one.mx[0] &&
+                         all.my[c] == one.my[0] && all.e2[c] == one.e2[0] &&
+                         (!linf || all.einf[c] == one.einf[0]);
+                CHECK(all.mass[c] > 0);
+            }
+            CHECK_MSG(alone, "degree %d, linf %d: a cell alone differs", deg[r], linf);
+        }
+    cvt_moments_free(&all);
+    cvt_moments_free(&one);
+    cvt_moments_free(&again);
+    cvt_density_delete(d);
+}
+
+/* A negative or NaN density value at a single cell among many is found
+ * wherever that cell falls among the blocks of evaluation points: first,
+ * in the middle or last. */
+static void test_bad_value_anywhere(void)
+{
+    /* negative, resp. NaN, only for x > 0.95 */
+    cvt_density *neg = density("fmin(1, 20*(0.95 - x))", CVT_FIELD_DENSITY);
+    cvt_density *nan_ = density("sqrt(0.95 - x)", CVT_FIELD_DENSITY);
+    if (!neg || !nan_) return;
+    enum { NC = 97 };
+    cvt_moments m;
+    cvt_moments_init(&m, NULL);
+    for (int bad = 0; bad < NC; bad += 8) {
+        cvt_rng rng;
+        cvt_rng_seed(&rng, 3);
+        fx_reset();
+        for (int c = 0; c < NC; c++) {
+            double x[MAXV], y[MAXV];
+            const double cx = c == bad ? 0.98 : 0.9 * cvt_rng_uniform(&rng);
+            const double cy = cvt_rng_uniform(&rng);
+            const int n = random_star(&rng, cx, cy, 0.01, 0.5, x, y);
+            fx_add(x, y, n, cx, cy);
+        }
+        for (int linf = 0; linf <= 1; linf++) {
+            CHECK_MSG(cvt_integrate_serial(&F.cells, F.gen, neg, 5, linf, &m) ==
+                          CVT_ERR_INPUT, "negative value in cell %d missed", bad);
+            CHECK_MSG(cvt_integrate_serial(&F.cells, F.gen, nan_, 7, linf, &m) ==
+                          CVT_ERR_INPUT, "NaN in cell %d missed", bad);
+        }
+        /* without the bad cell, both are fine */
+        F.cells.n = (size_t)bad;
+        if (bad > 0) {
+            CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, neg, 5, 1, &m));
+            CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, nan_, 7, 0, &m));
+        }
+    }
+    cvt_moments_free(&m);
+    cvt_density_delete(neg);
+    cvt_density_delete(nan_);
+}
+
 /* rho = 1 / (0.05 + x^2 + y^2): the rules against a brute-force composite
  * quadrature (the highest rule on 4^4 sub-triangles of each fan triangle);
  * the error falls with the degree. */
@@ -868,6 +980,8 @@ int main(void)
     RUN(test_polynomial_density_all_rules);
     RUN(test_generator_on_or_outside_cell);
     RUN(test_linf_flag);
+    RUN(test_cells_independent);
+    RUN(test_bad_value_anywhere);
     RUN(test_smooth_density_convergence);
     RUN(test_errors);
     RUN(test_alloc_failure);
