@@ -461,9 +461,9 @@ static cvt_status integrate_uniform(const cvt_cells *cells,
 /* ---- general density: blocked quadrature ----
  *
  * Fan triangles (and, for the L-inf energy, the pieces of cut ones) are
- * gathered as "tasks" into a block of up to T tasks, T a multiple of 8, in
- * cell order.  A full block is processed in four passes, each a loop over
- * the tasks with unit stride:
+ * gathered as "tasks" into a block of up to cap tasks (a multiple of 8), in
+ * cell order.  A full block of nt tasks is processed in four passes, each a
+ * loop over the tasks with unit stride; T is nt rounded up to 8:
  * 1. the quadrature points, point-major (point k of task t at k * T + t):
  *    p = g + (l1 a + l2 b);
  * 2. rho at all np * T points, in slices of CVT_DENSITY_BLOCK (each a
@@ -476,8 +476,8 @@ static cvt_status integrate_uniform(const cvt_cells *cells,
  *      A sum w r p_x^2 = A qx,  qx = t11 ax^2 + 2 t12 ax bx + t22 bx^2
  *    (and y alike), written per task;
  * 4. a scalar pass adding the tasks into their cells, in task order.
- * Passes 1 and 3 run on groups of 4 tasks (GNU vector extensions); slots
- * that a short block leaves unused hold valid points from earlier blocks
+ * Passes 1 and 3 run on groups of 4 tasks (GNU vector extensions); the
+ * slots past nt in a group or a row hold valid points from earlier blocks
  * (or from the set-up), are computed along and never read.  A cell is
  * written once, when its last task is in: its sums carry over from one
  * block to the next, so they do not depend on where blocks end (and are the
@@ -533,7 +533,7 @@ typedef struct block {
     _Alignas(32) double cqx[QB_TASKS];
     _Alignas(32) double cqy[QB_TASKS];
     cvt_idx cell[QB_TASKS];
-    unsigned char kind[QB_TASKS];
+    int kind[QB_TASKS];
     cvt_moments *out;
     const double *gen_xy;
     cvt_idx cur;                        /* the cell being summed, or CVT_NONE */
@@ -561,19 +561,19 @@ static void finish_cell(block *b)
     b->sm = b->sx = b->sy = b->s2 = b->sinf = 0;
 }
 
-/* Passes 1 and 2: the quadrature points of tasks [0, ng) and rho at every
- * point of the block. */
-static void eval_points(block *b, int ng)
+/* Passes 1 and 2: the quadrature points of tasks [0, ng), point k of task t
+ * at k * T + t, and rho at them. */
+static void eval_points(block *b, int ng, int T)
 {
-    const int np = b->np, T = b->cap;
-    for (int k = 0; k < np; k++) {
-        const double l1 = b->l1[k], l2 = b->l2[k];
-        double *px = b->px + k * T, *py = b->py + k * T;
-        for (int t = 0; t < ng; t += 4) {
-            const v4d ax = ld4(b->ax + t), bx = ld4(b->bx + t);
-            const v4d ay = ld4(b->ay + t), by = ld4(b->by + t);
-            st4(px + t, ld4(b->gx + t) + (l1 * ax + l2 * bx));
-            st4(py + t, ld4(b->gy + t) + (l1 * ay + l2 * by));
+    const int np = b->np;
+    for (int t = 0; t < ng; t += 4) {
+        const v4d gx = ld4(b->gx + t), ax = ld4(b->ax + t), bx = ld4(b->bx + t);
+        const v4d gy = ld4(b->gy + t), ay = ld4(b->ay + t), by = ld4(b->by + t);
+        double *px = b->px + t, *py = b->py + t;
+        for (int k = 0; k < np; k++) {
+            const double l1 = b->l1[k], l2 = b->l2[k];
+            st4(px + k * T, gx + (l1 * ax + l2 * bx));
+            st4(py + k * T, gy + (l1 * ay + l2 * by));
         }
     }
     const int n = np * T;
@@ -586,9 +586,9 @@ static void eval_points(block *b, int ng)
 /* Pass 3 on tasks [0, ng).  Returns 0 when a value of a task in use was
  * negative or not finite (a NaN or infinity makes m NaN or infinite: the
  * weights are positive). */
-static int reduce_tasks(block *b, int ng)
+static int reduce_tasks(block *b, int ng, int T)
 {
-    const int np = b->np, T = b->cap, nt = b->nt;
+    const int np = b->np, nt = b->nt;
     v4l bad = {0, 0, 0, 0};
     for (int t = 0; t < ng; t += 4) {
         v4d m = {0, 0, 0, 0}, s1 = m, s2 = m, t11 = m, t12 = m, t22 = m;
@@ -628,9 +628,10 @@ static int flush(block *b)
 {
     const int nt = b->nt;
     if (nt == 0) return 1;
-    const int ng = (nt + 3) & ~3;
-    eval_points(b, ng);
-    if (!reduce_tasks(b, ng)) return 0;
+    /* tasks in groups of 4; the points' stride, a multiple of 8 */
+    const int ng = (nt + 3) & ~3, T = (nt + 7) & ~7;
+    eval_points(b, ng, T);
+    if (!reduce_tasks(b, ng, T)) return 0;
     /* pass 4: tasks come in cell order */
     double sm = b->sm, sx = b->sx, sy = b->sy, s2 = b->s2, sinf = b->sinf;
     if (!b->want_linf) {
@@ -685,7 +686,7 @@ static inline int emit(block *b, size_t i, double gx, double gy, double ax,
     b->by[t] = by;
     b->area[t] = area;
     b->cell[t] = (cvt_idx)i;
-    b->kind[t] = (unsigned char)kind;
+    b->kind[t] = kind;
     return 1;
 }
 
