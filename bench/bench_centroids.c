@@ -15,7 +15,13 @@
  * serial CPU time over the workers' CPU time divided by the units: the
  * speed-up the call would have with its units to itself and its work
  * evenly spread.
- * BENCH_QUICK=1 uses 2e4 cells.  Prints a markdown section.
+ * A second table times the serial path alone on the cells of a Lloyd run
+ * (unit square, "cross", N generators sampled by cvt_lloyd_sample with seed
+ * 1, two iterations, then cvt_lloyd_finish), in L2 (about 6 vertices a
+ * cell) and L-inf (about 14: the bisectors bend), per cell and per fan
+ * triangle, with and without the L-inf energy.
+ * BENCH_QUICK=1 uses 2e4 cells (and N = 2e4); BENCH_SERIAL=1 prints only
+ * the second table.  Prints a markdown section.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -26,6 +32,7 @@
 
 #include "cvt_integrate.h"
 #include "cvt_integrate_cl.h"
+#include "cvt_lloyd.h"
 
 enum { RUNS = 7 };
 
@@ -155,10 +162,90 @@ static double max_rel_diff(const cvt_moments *a, const cvt_moments *b,
     return worst;
 }
 
+static int env_flag(const char *name)
+{
+    const char *v = getenv(name);
+    return v && *v && strcmp(v, "0") != 0;
+}
+
+/* Serial timings on Lloyd cells of both norms; 0 on success. */
+static int lloyd_cells_table(const cvt_density *rho, int degree, size_t n)
+{
+    cvt_domain dom;
+    cvt_domain_init(&dom, NULL);
+    if (cvt_domain_box(&dom, 0, 0, 1, 1) != CVT_OK) return 1;
+    double *xy = NULL;
+    if (cvt_lloyd_sample(&dom, rho, n, 1, NULL, &xy) != CVT_OK) {
+        fprintf(stderr, "bench_centroids: sampling failed\n");
+        return 1;
+    }
+    printf("Serial path on the cells of a Lloyd run: unit square, \"cross\", "
+           "N = %zu sampled generators (seed 1), 2 iterations and the final "
+           "cells, degree %d; median of %d runs after a warm-up, the calling "
+           "thread's CPU time.\n\n", n, degree, RUNS);
+    printf("| norm | vertices a cell | einf | total s | CPU s | ns a cell "
+           "(CPU) | ns a fan triangle (CPU) |\n");
+    printf("|---|---:|---|---:|---:|---:|---:|\n");
+    int failed = 0;
+    for (int norm = 0; norm <= 1 && !failed; norm++) {
+        cvt_params p = cvt_params_default();
+        p.norm = norm ? CVT_NORM_LINF : CVT_NORM_L2;
+        p.iters = 2;
+        p.centroids = CVT_CENTROIDS_SERIAL;
+        p.degree = degree;
+        cvt_lloyd *L = NULL;
+        char why[1024];
+        cvt_iter_info info;
+        if (cvt_lloyd_new(&p, &dom, rho, xy, n, &L, why, sizeof why) != CVT_OK ||
+            cvt_lloyd_step(L, &info) != CVT_OK ||
+            cvt_lloyd_step(L, &info) != CVT_OK ||
+            cvt_lloyd_finish(L) != CVT_OK) {
+            fprintf(stderr, "bench_centroids: Lloyd run failed\n");
+            cvt_lloyd_delete(L);
+            failed = 1;
+            break;
+        }
+        const cvt_cells *c = cvt_lloyd_cells(L);
+        const double *gen = cvt_lloyd_points(L, NULL);
+        const double nv = (double)c->start[c->n];
+        for (int linf = 0; linf <= norm; linf++) {
+            cvt_moments m;
+            cvt_moments_init(&m, NULL);
+            double ts[RUNS], tc[RUNS];
+            for (int i = -1; i < RUNS; i++) {
+                double c0 = cpu_clock(CLOCK_THREAD_CPUTIME_ID);
+                double t0 = cvt_now();
+                if (cvt_integrate_serial(c, gen, rho, degree, linf, &m) != CVT_OK) {
+                    fprintf(stderr, "bench_centroids: serial path failed\n");
+                    failed = 1;
+                    break;
+                }
+                if (i >= 0) {
+                    ts[i] = cvt_now() - t0;
+                    tc[i] = cpu_clock(CLOCK_THREAD_CPUTIME_ID) - c0;
+                }
+            }
+            cvt_moments_free(&m);
+            if (failed) break;
+            double tw = median(ts, RUNS), tcpu = median(tc, RUNS);
+            printf("| %s | %.2f | %s | %.4f | %.4f | %.0f | %.1f |\n",
+                   norm ? "L-inf" : "L2", nv / (double)c->n,
+                   linf ? "yes" : "no", tw, tcpu, 1e9 * tcpu / (double)c->n,
+                   1e9 * tcpu / nv);
+            fflush(stdout);
+        }
+        cvt_lloyd_delete(L);
+    }
+    printf("\n");
+    cvt_free(NULL, xy);
+    cvt_domain_free(&dom);
+    return failed;
+}
+
 int main(void)
 {
-    const char *quick = getenv("BENCH_QUICK");
-    size_t side = quick && *quick && *quick != '0' ? 141 : 1000;
+    const int quick = env_flag("BENCH_QUICK");
+    size_t side = quick ? 141 : 1000;
     cvt_cells c;
     double *gen;
     make_cells(side, &c, &gen);
@@ -174,6 +261,15 @@ int main(void)
     cvt_quadrature_rule(degree, &np, &bary, &w);
 
     printf("## Centroids: serial C vs OpenCL (bench_centroids)\n\n");
+    if (env_flag("BENCH_SERIAL")) {
+        int failed = lloyd_cells_table(rho, degree, side * side);
+        cvt_density_delete(rho);
+        free(c.start);
+        free(c.vx);
+        free(c.vy);
+        free(gen);
+        return failed;
+    }
     printf("%zu cells, %.2f vertices a cell on average, density \"cross\", "
            "degree %d (%zu points), median of %d runs after a warm-up; "
            "seconds.\n\n", c.n, (double)c.start[c.n] / (double)c.n, degree,
@@ -228,10 +324,11 @@ int main(void)
         cvt_moments_free(&ms);
         cvt_moments_free(&mc);
     }
+    int failed = lloyd_cells_table(rho, degree, side * side);
     cvt_density_delete(rho);
     free(c.start);
     free(c.vx);
     free(c.vy);
     free(gen);
-    return 0;
+    return failed;
 }
