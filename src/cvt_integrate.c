@@ -506,6 +506,16 @@ static inline void st4(double *p, v4d v)
     memcpy(__builtin_assume_aligned(p, 32), &v, sizeof v);
 }
 
+/* The same at any address. */
+static inline v4d ldu4(const double *p)
+{
+    v4d v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static inline void stu4(double *p, v4d v) { memcpy(p, &v, sizeof v); }
+
 typedef struct block {
     const cvt_density *rho;
     int np, cap;                        /* points per task, tasks per block */
@@ -690,6 +700,71 @@ static inline int emit(block *b, size_t i, double gx, double gy, double ax,
     return 1;
 }
 
+/* The n fan triangles of cell i (vertices x, y; apex g), as tasks of kind
+ * TASK_MOMENTS in slots nt .. nt + n - 1, which the caller has made room
+ * for; four triangles at a time, then the rest (with the closing edge).
+ * Triangles of zero area are left out, as emit() would. */
+static void gather_cell(block *b, size_t i, double gx, double gy,
+                        const double *x, const double *y, int n)
+{
+    const int t0 = b->nt;
+    double *tax = b->ax + t0, *tay = b->ay + t0, *tbx = b->bx + t0;
+    double *tby = b->by + t0, *tA = b->area + t0;
+    double *tgx = b->gx + t0, *tgy = b->gy + t0;
+    const v4d g4x = {gx, gx, gx, gx}, g4y = {gy, gy, gy, gy};
+    v4l zero = {0, 0, 0, 0};
+    int k = 0;
+    for (; k + 4 < n; k += 4) {
+        const v4d ax = ldu4(x + k) - g4x, ay = ldu4(y + k) - g4y;
+        const v4d bx = ldu4(x + k + 1) - g4x, by = ldu4(y + k + 1) - g4y;
+        const v4d J = ax * by - ay * bx;
+        zero |= J == 0.0;
+        stu4(tgx + k, g4x);
+        stu4(tgy + k, g4y);
+        stu4(tax + k, ax);
+        stu4(tay + k, ay);
+        stu4(tbx + k, bx);
+        stu4(tby + k, by);
+        stu4(tA + k, 0.5 * J);
+    }
+    int nz = (zero[0] | zero[1] | zero[2] | zero[3]) != 0;
+    for (; k < n; k++) {
+        const int k1 = k + 1 < n ? k + 1 : 0;
+        const double ax = x[k] - gx, ay = y[k] - gy;
+        const double bx = x[k1] - gx, by = y[k1] - gy;
+        const double J = cross2(ax, ay, bx, by);
+        nz |= J == 0;
+        tgx[k] = gx;
+        tgy[k] = gy;
+        tax[k] = ax;
+        tay[k] = ay;
+        tbx[k] = bx;
+        tby[k] = by;
+        tA[k] = 0.5 * J;
+    }
+    int t = t0 + n;
+    if (nz) {
+        /* rare: squeeze out the triangles of zero area */
+        t = t0;
+        for (int j = t0; j < t0 + n; j++) {
+            if (b->area[j] == 0) continue;
+            b->gx[t] = b->gx[j];
+            b->gy[t] = b->gy[j];
+            b->ax[t] = b->ax[j];
+            b->ay[t] = b->ay[j];
+            b->bx[t] = b->bx[j];
+            b->by[t] = b->by[j];
+            b->area[t] = b->area[j];
+            t++;
+        }
+    }
+    for (int j = t0; j < t; j++) {
+        b->cell[j] = (cvt_idx)i;
+        b->kind[j] = TASK_MOMENTS;
+    }
+    b->nt = t;
+}
+
 static cvt_status integrate_quadrature(const cvt_cells *cells,
                                        const double *gen_xy,
                                        const cvt_density *rho, const rule *r,
@@ -735,6 +810,13 @@ static cvt_status integrate_quadrature(const cvt_cells *cells,
         const cvt_idx s = start[i], e = start[i + 1];
         out->mass[i] = out->mx[i] = out->my[i] = out->e2[i] = 0;
         if (want_linf) out->einf[i] = 0;
+        if (!want_linf && e - s <= (cvt_idx)b.cap) {
+            /* the whole cell into a block with room for it */
+            if (e - s > (cvt_idx)(b.cap - b.nt) && !flush(&b))
+                return CVT_ERR_INPUT;
+            gather_cell(&b, i, gx, gy, vx + s, vy + s, (int)(e - s));
+            continue;
+        }
         for (cvt_idx k = s; k < e; k++) {
             const cvt_idx k1 = k + 1 < e ? k + 1 : s;
             const double ax = vx[k] - gx, ay = vy[k] - gy;

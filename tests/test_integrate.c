@@ -666,6 +666,49 @@ static void test_generator_on_or_outside_cell(void)
     cvt_density_delete(u);
 }
 
+/* Fan triangles of zero area (the generator on a vertex, a repeated
+ * vertex) are left out wherever they fall in the cell (first, among the
+ * first four, last, the closing edge), with and without the L-inf energy;
+ * the sums stay exact. */
+static void test_zero_area_triangles(void)
+{
+    static const poly lin = {"2 + x - 0.5*y", 3, 1, {0, 1, 0}, {0, 0, 1}, {2, 1, -0.5}};
+    cvt_density *d = density(lin.text, CVT_FIELD_DENSITY);
+    if (!d) return;
+    enum { NV = 9 };
+    double x[NV + 1], y[NV + 1];
+    for (int k = 0; k < NV; k++) {
+        x[k] = 0.5 + 0.3 * cos(2 * PI * k / NV + 0.1);
+        y[k] = 0.4 + 0.25 * sin(2 * PI * k / NV + 0.1);
+    }
+    /* the same polygon with vertex 5 repeated */
+    double xr[NV + 1], yr[NV + 1];
+    for (int k = 0, j = 0; k < NV; k++) {
+        xr[j] = x[k], yr[j++] = y[k];
+        if (k == 5) xr[j] = x[k], yr[j++] = y[k];
+    }
+    const int at[5] = {0, 2, 3, 5, NV - 1};
+    fx_reset();
+    for (int c = 0; c < 5; c++) fx_add(x, y, NV, x[at[c]], y[at[c]]);
+    fx_add(xr, yr, NV + 1, 0.5, 0.41);
+    fx_add(xr, yr, NV + 1, xr[6], yr[6]);
+    cvt_moments m;
+    cvt_moments_init(&m, NULL);
+    for (int linf = 0; linf <= 1; linf++) {
+        CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, d, 5, linf, &m));
+        for (int c = 0; c < 7; c++) {
+            exact_cell e = exact(x, y, NV, &lin, F.gen[2 * c], F.gen[2 * c + 1]);
+            CHECK_REL(m.mass[c], e.mass, 1e-14);
+            CHECK_REL(m.mx[c], e.mx, 1e-14);
+            CHECK_REL(m.my[c], e.my, 1e-14);
+            CHECK_REL(m.e2[c], e.e2, 1e-13);
+            if (linf) CHECK_REL(m.einf[c], e.einf, 1e-13);
+        }
+    }
+    cvt_moments_free(&m);
+    cvt_density_delete(d);
+}
+
 /* mass, moments and e2 do not depend on want_linf; without it einf is left
  * alone. */
 static void test_linf_flag(void)
@@ -979,6 +1022,7 @@ int main(void)
     RUN(test_random_polygons_uniform);
     RUN(test_polynomial_density_all_rules);
     RUN(test_generator_on_or_outside_cell);
+    RUN(test_zero_area_triangles);
     RUN(test_linf_flag);
     RUN(test_cells_independent);
     RUN(test_bad_value_anywhere);
