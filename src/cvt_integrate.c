@@ -594,15 +594,17 @@ static void eval_points(block *b, int ng, int T)
 }
 
 /* Pass 3 on tasks [0, ng).  Returns 0 when a value of a task in use was
- * negative or not finite (a NaN or infinity makes m NaN or infinite: the
- * weights are positive). */
+ * negative or not finite.  A NaN or infinity makes m NaN or infinite (the
+ * weights are positive); a negative value has its sign bit set, which the
+ * loop collects with one OR, and only when some sign bit is set (a negative
+ * value, or -0, which is allowed) are the values compared with 0. */
 static int reduce_tasks(block *b, int ng, int T)
 {
     const int np = b->np, nt = b->nt;
-    v4l bad = {0, 0, 0, 0};
+    v4l bad = {0, 0, 0, 0}, sign = bad;
     for (int t = 0; t < ng; t += 4) {
         v4d m = {0, 0, 0, 0}, s1 = m, s2 = m, t11 = m, t12 = m, t22 = m;
-        v4l neg = {0, 0, 0, 0};
+        v4l bits = {0, 0, 0, 0};
         const double *v = b->val + t;
         for (int k = 0; k < np; k++) {
             const v4d r = ld4(v + k * T);
@@ -613,10 +615,12 @@ static int reduce_tasks(block *b, int ng, int T)
             t11 += w[3] * r;
             t12 += w[4] * r;
             t22 += w[5] * r;
-            neg |= r < 0.0;
+            bits |= (v4l)r;
         }
         const v4l lane = {t, t + 1, t + 2, t + 3};
-        bad |= (neg | ~(m <= DBL_MAX)) & (lane < nt);
+        const v4l used = lane < nt;
+        bad |= ~(m <= DBL_MAX) & used;
+        sign |= (bits < 0) & used;
         const v4d ax = ld4(b->ax + t), ay = ld4(b->ay + t);
         const v4d bx = ld4(b->bx + t), by = ld4(b->by + t);
         const v4d A = ld4(b->area + t);
@@ -629,7 +633,12 @@ static int reduce_tasks(block *b, int ng, int T)
         st4(b->cqx + t, A * qx);
         st4(b->cqy + t, A * qy);
     }
-    return !(bad[0] | bad[1] | bad[2] | bad[3]);
+    if (bad[0] | bad[1] | bad[2] | bad[3]) return 0;
+    if (sign[0] | sign[1] | sign[2] | sign[3])
+        for (int k = 0; k < np; k++)
+            for (int t = 0; t < nt; t++)
+                if (b->val[k * T + t] < 0) return 0;
+    return 1;
 }
 
 /* Evaluates the block and adds every task into its cell.  Returns 0 on a

@@ -855,6 +855,29 @@ static void test_bad_value_anywhere(void)
     cvt_density_delete(nan_);
 }
 
+/* A density value of -0 is zero, not negative; the smallest negative value
+ * is an error.  Half of each cell has the special value, the other half 1. */
+static void test_negative_zero_density(void)
+{
+    cvt_density *nz = density("x < 0.5 ? -0.0 : 1", CVT_FIELD_DENSITY);
+    cvt_density *tiny = density("x < 0.5 ? -4.9e-324 : 1", CVT_FIELD_DENSITY);
+    if (!nz || !tiny) return;
+    const double x[4] = {0.3, 0.7, 0.7, 0.3}, y[4] = {0.2, 0.2, 0.6, 0.6};
+    fx_reset();
+    for (int c = 0; c < 9; c++) fx_add(x, y, 4, 0.5 + 0.01 * (c - 4), 0.4);
+    cvt_moments m;
+    cvt_moments_init(&m, NULL);
+    for (int linf = 0; linf <= 1; linf++) {
+        CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, nz, 5, linf, &m));
+        for (int c = 0; c < 9; c++) CHECK(m.mass[c] > 0 && m.mass[c] < 0.16);
+        CHECK(cvt_integrate_serial(&F.cells, F.gen, tiny, 5, linf, &m) ==
+              CVT_ERR_INPUT);
+    }
+    cvt_moments_free(&m);
+    cvt_density_delete(nz);
+    cvt_density_delete(tiny);
+}
+
 /* rho = 1 / (0.05 + x^2 + y^2): the rules against a brute-force composite
  * quadrature (the highest rule on 4^4 sub-triangles of each fan triangle);
  * the error falls with the degree. */
@@ -1026,6 +1049,7 @@ int main(void)
     RUN(test_linf_flag);
     RUN(test_cells_independent);
     RUN(test_bad_value_anywhere);
+    RUN(test_negative_zero_density);
     RUN(test_smooth_density_convergence);
     RUN(test_errors);
     RUN(test_alloc_failure);
