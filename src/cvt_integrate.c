@@ -553,8 +553,8 @@ typedef struct block {
 
 /* Writes the finished cell b->cur (if any) from its running sums, with the
  * first moments shifted back to absolute coordinates, and clears the sums.
- * Cells without tasks keep the zeros written when the loop reached them. */
-static void finish_cell(block *b)
+ * Cells without tasks get zeros from the gathering loop instead. */
+static inline void finish_cell(block *b)
 {
     const cvt_idx c = b->cur;
     if (c != CVT_NONE) {
@@ -817,21 +817,26 @@ static cvt_status integrate_quadrature(const cvt_cells *cells,
     for (size_t i = 0; i < cells->n; i++) {
         const double gx = gen_xy[2 * i], gy = gen_xy[2 * i + 1];
         const cvt_idx s = start[i], e = start[i + 1];
-        out->mass[i] = out->mx[i] = out->my[i] = out->e2[i] = 0;
-        if (want_linf) out->einf[i] = 0;
+        /* a cell with tasks is written when its last one is in
+         * (finish_cell); one without gets zeros here */
         if (!want_linf && e - s <= (cvt_idx)b.cap) {
             /* the whole cell into a block with room for it */
             if (e - s > (cvt_idx)(b.cap - b.nt) && !flush(&b))
                 return CVT_ERR_INPUT;
+            const int nt0 = b.nt;
             gather_cell(&b, i, gx, gy, vx + s, vy + s, (int)(e - s));
+            if (b.nt == nt0)
+                out->mass[i] = out->mx[i] = out->my[i] = out->e2[i] = 0;
             continue;
         }
+        int any = 0;
         for (cvt_idx k = s; k < e; k++) {
             const cvt_idx k1 = k + 1 < e ? k + 1 : s;
             const double ax = vx[k] - gx, ay = vy[k] - gy;
             const double bx = vx[k1] - gx, by = vy[k1] - gy;
             const double J = cross2(ax, ay, bx, by);
             if (J == 0) continue;
+            any = 1;
             int kind = TASK_MOMENTS, cut = 0;
             double px[4], py[4];
             if (want_linf) {
@@ -854,6 +859,10 @@ static cvt_status integrate_quadrature(const cvt_cells *cells,
                 if (!emit(&b, i, gx, gy, x0, y0, x1, y1, 0.5 * Jp, br))
                     return CVT_ERR_INPUT;
             }
+        }
+        if (!any) {
+            out->mass[i] = out->mx[i] = out->my[i] = out->e2[i] = 0;
+            if (want_linf) out->einf[i] = 0;
         }
     }
     if (!flush(&b)) return CVT_ERR_INPUT;

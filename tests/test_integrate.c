@@ -709,6 +709,42 @@ static void test_zero_area_triangles(void)
     cvt_density_delete(d);
 }
 
+/* A cell with no vertices, or whose fan triangles all have zero area (a
+ * flat polygon), gets zeros whatever the output arrays held, between and
+ * after ordinary cells; the ordinary cells are unaffected. */
+static void test_empty_cells_zero(void)
+{
+    cvt_density *d = density("1 + x*y", CVT_FIELD_DENSITY);
+    if (!d) return;
+    const double sx[4] = {0, 1, 1, 0}, sy[4] = {0, 0, 1, 1};
+    const double fx[3] = {0, 0.5, 1}, fy[3] = {0, 0.5, 1}; /* flat */
+    cvt_moments m;
+    cvt_moments_init(&m, NULL);
+    for (int linf = 0; linf <= 1; linf++) {
+        fx_reset();
+        fx_add(sx, sy, 4, 0.5, 0.5);
+        fx_add(sx, sy, 0, 0.5, 0.5);
+        fx_add(fx, fy, 3, 0.25, 0.25);
+        fx_add(sx, sy, 4, 0.4, 0.6);
+        fx_add(fx, fy, 3, 0.5, 0.5);
+        fx_add(sx, sy, 0, 0.5, 0.5);
+        CHECK_OK(cvt_moments_reserve(&m, 6));
+        for (int c = 0; c < 6; c++)
+            m.mass[c] = m.mx[c] = m.my[c] = m.e2[c] = m.einf[c] = -1;
+        CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, d, 5, linf, &m));
+        for (int c = 0; c < 6; c++) {
+            if (c == 0 || c == 3) {
+                CHECK_REL(m.mass[c], 1.25, 1e-14);
+                continue;
+            }
+            CHECK(m.mass[c] == 0 && m.mx[c] == 0 && m.my[c] == 0 && m.e2[c] == 0);
+            CHECK(linf ? m.einf[c] == 0 : m.einf[c] == -1);
+        }
+    }
+    cvt_moments_free(&m);
+    cvt_density_delete(d);
+}
+
 /* mass, moments and e2 do not depend on want_linf; without it einf is left
  * alone. */
 static void test_linf_flag(void)
@@ -1046,6 +1082,7 @@ int main(void)
     RUN(test_polynomial_density_all_rules);
     RUN(test_generator_on_or_outside_cell);
     RUN(test_zero_area_triangles);
+    RUN(test_empty_cells_zero);
     RUN(test_linf_flag);
     RUN(test_cells_independent);
     RUN(test_bad_value_anywhere);
