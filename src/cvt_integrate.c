@@ -756,7 +756,7 @@ static void gather_cell(block *b, size_t i, double gx, double gy,
         /* rare: squeeze out the triangles of zero area */
         t = t0;
         for (int j = t0; j < t0 + n; j++) {
-            if (b->area[j] == 0) continue;
+            if (cross2(b->ax[j], b->ay[j], b->bx[j], b->by[j]) == 0) continue;
             b->gx[t] = b->gx[j];
             b->gy[t] = b->gy[j];
             b->ax[t] = b->ax[j];
