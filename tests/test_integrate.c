@@ -666,6 +666,85 @@ static void test_generator_on_or_outside_cell(void)
     cvt_density_delete(u);
 }
 
+/* Fan triangles of zero area (the generator on a vertex, a repeated
+ * vertex) are left out wherever they fall in the cell (first, among the
+ * first four, last, the closing edge), with and without the L-inf energy;
+ * the sums stay exact. */
+static void test_zero_area_triangles(void)
+{
+    static const poly lin = {"2 + x - 0.5*y", 3, 1, {0, 1, 0}, {0, 0, 1}, {2, 1, -0.5}};
+    cvt_density *d = density(lin.text, CVT_FIELD_DENSITY);
+    if (!d) return;
+    enum { NV = 9 };
+    double x[NV + 1], y[NV + 1];
+    for (int k = 0; k < NV; k++) {
+        x[k] = 0.5 + 0.3 * cos(2 * PI * k / NV + 0.1);
+        y[k] = 0.4 + 0.25 * sin(2 * PI * k / NV + 0.1);
+    }
+    /* the same polygon with vertex 5 repeated */
+    double xr[NV + 1], yr[NV + 1];
+    for (int k = 0, j = 0; k < NV; k++) {
+        xr[j] = x[k], yr[j++] = y[k];
+        if (k == 5) xr[j] = x[k], yr[j++] = y[k];
+    }
+    const int at[5] = {0, 2, 3, 5, NV - 1};
+    fx_reset();
+    for (int c = 0; c < 5; c++) fx_add(x, y, NV, x[at[c]], y[at[c]]);
+    fx_add(xr, yr, NV + 1, 0.5, 0.41);
+    fx_add(xr, yr, NV + 1, xr[6], yr[6]);
+    cvt_moments m;
+    cvt_moments_init(&m, NULL);
+    for (int linf = 0; linf <= 1; linf++) {
+        CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, d, 5, linf, &m));
+        for (int c = 0; c < 7; c++) {
+            exact_cell e = exact(x, y, NV, &lin, F.gen[2 * c], F.gen[2 * c + 1]);
+            CHECK_REL(m.mass[c], e.mass, 1e-14);
+            CHECK_REL(m.mx[c], e.mx, 1e-14);
+            CHECK_REL(m.my[c], e.my, 1e-14);
+            CHECK_REL(m.e2[c], e.e2, 1e-13);
+            if (linf) CHECK_REL(m.einf[c], e.einf, 1e-13);
+        }
+    }
+    cvt_moments_free(&m);
+    cvt_density_delete(d);
+}
+
+/* A cell with no vertices, or whose fan triangles all have zero area (a
+ * flat polygon), gets zeros whatever the output arrays held, between and
+ * after ordinary cells; the ordinary cells are unaffected. */
+static void test_empty_cells_zero(void)
+{
+    cvt_density *d = density("1 + x*y", CVT_FIELD_DENSITY);
+    if (!d) return;
+    const double sx[4] = {0, 1, 1, 0}, sy[4] = {0, 0, 1, 1};
+    const double fx[3] = {0, 0.5, 1}, fy[3] = {0, 0.5, 1}; /* flat */
+    cvt_moments m;
+    cvt_moments_init(&m, NULL);
+    for (int linf = 0; linf <= 1; linf++) {
+        fx_reset();
+        fx_add(sx, sy, 4, 0.5, 0.5);
+        fx_add(sx, sy, 0, 0.5, 0.5);
+        fx_add(fx, fy, 3, 0.25, 0.25);
+        fx_add(sx, sy, 4, 0.4, 0.6);
+        fx_add(fx, fy, 3, 0.5, 0.5);
+        fx_add(sx, sy, 0, 0.5, 0.5);
+        CHECK_OK(cvt_moments_reserve(&m, 6));
+        for (int c = 0; c < 6; c++)
+            m.mass[c] = m.mx[c] = m.my[c] = m.e2[c] = m.einf[c] = -1;
+        CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, d, 5, linf, &m));
+        for (int c = 0; c < 6; c++) {
+            if (c == 0 || c == 3) {
+                CHECK_REL(m.mass[c], 1.25, 1e-14);
+                continue;
+            }
+            CHECK(m.mass[c] == 0 && m.mx[c] == 0 && m.my[c] == 0 && m.e2[c] == 0);
+            CHECK(linf ? m.einf[c] == 0 : m.einf[c] == -1);
+        }
+    }
+    cvt_moments_free(&m);
+    cvt_density_delete(d);
+}
+
 /* mass, moments and e2 do not depend on want_linf; without it einf is left
  * alone. */
 static void test_linf_flag(void)
@@ -698,6 +777,141 @@ static void test_linf_flag(void)
     cvt_moments_free(&a);
     cvt_moments_free(&b);
     cvt_density_delete(d);
+}
+
+/* A cell's results do not depend on its neighbours: the cells integrated
+ * all at once (where a cell's triangles may straddle the internal blocks of
+ * evaluation points, and cells of up to 60 vertices take several blocks of
+ * the larger rules) equal, bit for bit, each cell integrated alone, for
+ * every rule and both settings of want_linf.  Repeated calls give the same
+ * bits. */
+static void test_cells_independent(void)
+{
+    cvt_density *d = density("1 + x*y + 0.5*sin(3*x)", CVT_FIELD_DENSITY);
+    if (!d) return;
+    enum { NC = 150 };
+    static double cx_[NC][MAXV], cy_[NC][MAXV], g_[NC][2];
+    static int nv_[NC];
+    cvt_rng rng;
+    cvt_rng_seed(&rng, 11);
+    for (int c = 0; c < NC; c++) {
+        g_[c][0] = cvt_rng_uniform(&rng);
+        g_[c][1] = cvt_rng_uniform(&rng);
+        if (c % 17 == 3) {
+            /* a many-sided star */
+            const int n = 40 + (int)(cvt_rng_uniform(&rng) * 21);
+            for (int k = 0; k < n; k++) {
+                const double th = 2 * PI * (k + 0.5 * cvt_rng_uniform(&rng)) / n;
+                const double rad = 0.03 * (0.6 + 0.4 * cvt_rng_uniform(&rng));
+                cx_[c][k] = g_[c][0] + rad * cos(th);
+                cy_[c][k] = g_[c][1] + rad * sin(th);
+            }
+            nv_[c] = n;
+        } else {
+            nv_[c] = random_star(&rng, g_[c][0], g_[c][1], 0.03, 0.5, cx_[c],
+                                 cy_[c]);
+        }
+    }
+    size_t nd;
+    const int *deg = cvt_quadrature_degrees(&nd);
+    cvt_moments all, one, again;
+    cvt_moments_init(&all, NULL);
+    cvt_moments_init(&one, NULL);
+    cvt_moments_init(&again, NULL);
+    for (size_t r = 0; r < nd; r++)
+        for (int linf = 0; linf <= 1; linf++) {
+            fx_reset();
+            for (int c = 0; c < NC; c++)
+                fx_add(cx_[c], cy_[c], nv_[c], g_[c][0], g_[c][1]);
+            CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, d, deg[r], linf, &all));
+            CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, d, deg[r], linf, &again));
+            int same = 1;
+            for (int c = 0; c < NC; c++) {
+                same &= all.mass[c] == again.mass[c] && all.mx[c] == again.mx[c] &&
+                        all.my[c] == again.my[c] && all.e2[c] == again.e2[c] &&
+                        (!linf || all.einf[c] == again.einf[c]);
+            }
+            CHECK_MSG(same, "degree %d, linf %d: repeated call differs", deg[r], linf);
+            int alone = 1;
+            for (int c = 0; c < NC; c++) {
+                fx_reset();
+                fx_add(cx_[c], cy_[c], nv_[c], g_[c][0], g_[c][1]);
+                CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, d, deg[r], linf, &one));
+                alone &= all.mass[c] == one.mass[0] && all.mx[c] == one.mx[0] &&
+                         all.my[c] == one.my[0] && all.e2[c] == one.e2[0] &&
+                         (!linf || all.einf[c] == one.einf[0]);
+                CHECK(all.mass[c] > 0);
+            }
+            CHECK_MSG(alone, "degree %d, linf %d: a cell alone differs", deg[r], linf);
+        }
+    cvt_moments_free(&all);
+    cvt_moments_free(&one);
+    cvt_moments_free(&again);
+    cvt_density_delete(d);
+}
+
+/* A negative or NaN density value at a single cell among many is found
+ * wherever that cell falls among the blocks of evaluation points: first,
+ * in the middle or last. */
+static void test_bad_value_anywhere(void)
+{
+    /* negative, resp. NaN, only for x > 0.95 */
+    cvt_density *neg = density("fmin(1, 20*(0.95 - x))", CVT_FIELD_DENSITY);
+    cvt_density *nan_ = density("sqrt(0.95 - x)", CVT_FIELD_DENSITY);
+    if (!neg || !nan_) return;
+    enum { NC = 97 };
+    cvt_moments m;
+    cvt_moments_init(&m, NULL);
+    for (int bad = 0; bad < NC; bad += 8) {
+        cvt_rng rng;
+        cvt_rng_seed(&rng, 3);
+        fx_reset();
+        for (int c = 0; c < NC; c++) {
+            double x[MAXV], y[MAXV];
+            const double cx = c == bad ? 0.98 : 0.9 * cvt_rng_uniform(&rng);
+            const double cy = cvt_rng_uniform(&rng);
+            const int n = random_star(&rng, cx, cy, 0.01, 0.5, x, y);
+            fx_add(x, y, n, cx, cy);
+        }
+        for (int linf = 0; linf <= 1; linf++) {
+            CHECK_MSG(cvt_integrate_serial(&F.cells, F.gen, neg, 5, linf, &m) ==
+                          CVT_ERR_INPUT, "negative value in cell %d missed", bad);
+            CHECK_MSG(cvt_integrate_serial(&F.cells, F.gen, nan_, 7, linf, &m) ==
+                          CVT_ERR_INPUT, "NaN in cell %d missed", bad);
+        }
+        /* without the bad cell, both are fine */
+        F.cells.n = (size_t)bad;
+        if (bad > 0) {
+            CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, neg, 5, 1, &m));
+            CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, nan_, 7, 0, &m));
+        }
+    }
+    cvt_moments_free(&m);
+    cvt_density_delete(neg);
+    cvt_density_delete(nan_);
+}
+
+/* A density value of -0 is zero, not negative; the smallest negative value
+ * is an error.  Half of each cell has the special value, the other half 1. */
+static void test_negative_zero_density(void)
+{
+    cvt_density *nz = density("x < 0.5 ? -0.0 : 1", CVT_FIELD_DENSITY);
+    cvt_density *tiny = density("x < 0.5 ? -4.9e-324 : 1", CVT_FIELD_DENSITY);
+    if (!nz || !tiny) return;
+    const double x[4] = {0.3, 0.7, 0.7, 0.3}, y[4] = {0.2, 0.2, 0.6, 0.6};
+    fx_reset();
+    for (int c = 0; c < 9; c++) fx_add(x, y, 4, 0.5 + 0.01 * (c - 4), 0.4);
+    cvt_moments m;
+    cvt_moments_init(&m, NULL);
+    for (int linf = 0; linf <= 1; linf++) {
+        CHECK_OK(cvt_integrate_serial(&F.cells, F.gen, nz, 5, linf, &m));
+        for (int c = 0; c < 9; c++) CHECK(m.mass[c] > 0 && m.mass[c] < 0.16);
+        CHECK(cvt_integrate_serial(&F.cells, F.gen, tiny, 5, linf, &m) ==
+              CVT_ERR_INPUT);
+    }
+    cvt_moments_free(&m);
+    cvt_density_delete(nz);
+    cvt_density_delete(tiny);
 }
 
 /* rho = 1 / (0.05 + x^2 + y^2): the rules against a brute-force composite
@@ -867,7 +1081,12 @@ int main(void)
     RUN(test_random_polygons_uniform);
     RUN(test_polynomial_density_all_rules);
     RUN(test_generator_on_or_outside_cell);
+    RUN(test_zero_area_triangles);
+    RUN(test_empty_cells_zero);
     RUN(test_linf_flag);
+    RUN(test_cells_independent);
+    RUN(test_bad_value_anywhere);
+    RUN(test_negative_zero_density);
     RUN(test_smooth_density_convergence);
     RUN(test_errors);
     RUN(test_alloc_failure);
