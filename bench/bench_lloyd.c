@@ -8,10 +8,11 @@
  * quadrature degree 5.  Each job makes WARM warm-up iterations (the first
  * builds the triangulation from scratch and sizes every buffer) and then
  * TIMED timed ones (fewer for L-inf at 1e6, whose iterations are long); every
- * figure is the median over the timed iterations.  Wall-clock phase times
- * come from cvt_iter_info; the calling thread's CPU time per iteration is
- * measured around cvt_lloyd_step (the whole serial path runs on that
- * thread), so a wall time well above it means the machine was busy.
+ * figure is the median over the timed iterations.  The iteration is timed
+ * in wall-clock and in the calling thread's CPU time around cvt_lloyd_step,
+ * the phases in CPU time (cvt_iter_info's c_* fields): the whole serial
+ * path runs on that thread, so a wall time well above the CPU time means
+ * the machine was busy, and the CPU figures are the ones to compare.
  *
  * BENCH_QUICK=1: N = 2e3 and 1e4, fewer iterations (a smoke test).
  * BENCH_SIZES=1e4,1e5 overrides the sizes.  Prints a markdown section.
@@ -129,10 +130,10 @@ static int run_job(const cvt_domain *dom, const cvt_density *rho,
         if (j < 0) continue;
         it[j] = w1 - w0;
         cpu[j] = c1 - c0;
-        tri[j] = info.t_triangulate;
-        cel[j] = info.t_cells;
-        cen[j] = info.t_centroids;
-        mov[j] = info.t_move;
+        tri[j] = info.c_triangulate;
+        cel[j] = info.c_cells;
+        cen[j] = info.c_centroids;
+        mov[j] = info.c_move;
     }
     cvt_lloyd_delete(L);
     f->timed = timed;
@@ -170,10 +171,11 @@ int main(void)
     printf("Unit square, random initial generators (seed 1, point density "
            "proportional to rho^(1/2)), serial centroids, quadrature degree "
            "%d. Per job %d warm-up iteration%s, then the median of the timed "
-           "ones (count in the table); wall-clock milliseconds per phase "
-           "from cvt_iter_info. *CPU* is the calling thread's CPU time per "
-           "iteration: everything here runs on that thread, so wall well "
-           "above CPU means the machine was shared. Load average (1 min) at "
+           "ones (count in the table). *iteration* is wall-clock "
+           "milliseconds, *CPU* the calling thread's CPU time per "
+           "iteration, and the phases are CPU milliseconds of that thread "
+           "from cvt_iter_info: everything here runs on that thread, so "
+           "wall well above CPU means the machine was shared. Load average (1 min) at "
            "the start: %.2f.\n\n",
            cvt_params_default().degree, warm, warm == 1 ? "" : "s", load_avg());
     printf("Targets: at N = 1e4 an iteration <= 10 ms, i.e. >= 20x faster "

@@ -85,6 +85,9 @@ const char *cvt_last_internal_error(void);
 
 /* Monotonic wall clock in seconds (for per-phase timings). */
 double cvt_now(void);
+/* CPU time of the calling thread in seconds: what a phase costs on a shared
+ * machine, where wall time also counts other processes. */
+double cvt_cpu_now(void);
 
 /* Compensated (Neumaier) summation, for area and energy totals. */
 typedef struct cvt_ksum { double s, c; } cvt_ksum;

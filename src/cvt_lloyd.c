@@ -201,15 +201,15 @@ cvt_status cvt_lloyd_step(cvt_lloyd *L, cvt_iter_info *info)
     L->cells_current = 0;
     info->iter = ++L->iter;
     L->err[0] = 0;
-    double t0 = cvt_now();
+    double t0 = cvt_now(), c0 = cvt_cpu_now();
     CVT_TRY(triangulate(L));
     info->repaired = L->dt.stats.repaired;
-    double t1 = cvt_now();
+    double t1 = cvt_now(), c1 = cvt_cpu_now();
     CVT_TRY(cells(L));
-    double t2 = cvt_now();
+    double t2 = cvt_now(), c2 = cvt_cpu_now();
     int want_linf = L->p.norm == CVT_NORM_LINF && L->p.energy_inf;
     CVT_TRY(integrate(L, want_linf));
-    double t3 = cvt_now();
+    double t3 = cvt_now(), c3 = cvt_cpu_now();
     cvt_ksum e2 = {0, 0}, einf = {0, 0};
     double worst = 0.0;
     const cvt_cells *c = &L->cells;
@@ -232,11 +232,15 @@ cvt_status cvt_lloyd_step(cvt_lloyd *L, cvt_iter_info *info)
     info->energy = cvt_ksum_get(&e2);
     info->energy_inf = want_linf ? cvt_ksum_get(&einf) : NAN;
     info->max_move = worst;
-    double t4 = cvt_now();
+    double t4 = cvt_now(), c4 = cvt_cpu_now();
     info->t_triangulate = t1 - t0;
     info->t_cells = t2 - t1;
     info->t_centroids = t3 - t2;
     info->t_move = t4 - t3;
+    info->c_triangulate = c1 - c0;
+    info->c_cells = c2 - c1;
+    info->c_centroids = c3 - c2;
+    info->c_move = c4 - c3;
     return CVT_OK;
 }
 

@@ -38,6 +38,9 @@ typedef struct cvt_iter_info {
                              params.energy_inf set, NaN otherwise */
     double max_move;      /* largest move / sqrt(area of its cell) */
     double t_triangulate, t_cells, t_centroids, t_move; /* seconds */
+    /* the same phases in CPU seconds of the calling thread (the OpenCL
+     * path's centroids run on other threads and are not in c_centroids) */
+    double c_triangulate, c_cells, c_centroids, c_move;
     int repaired;         /* the triangulation was repaired by flips */
 } cvt_iter_info;
 
