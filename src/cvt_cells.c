@@ -135,9 +135,12 @@ static size_t walk_fan(const cvt_dt *dt, cvt_idx i, cvt_cells *c, int *ghost,
     return m;
 }
 
-/* The cell of generator i as the domain cut by its neighbours' bisectors. */
+/* The cell of generator i as the domain cut by its neighbours' bisectors,
+ * relative to the generator; *px, *py point to its k vertices in c's
+ * scratch (valid until the next clip). */
 static cvt_status clip_cell(const cvt_dt *dt, const cvt_domain *dom, cvt_idx i,
-                            size_t m, double tol, cvt_cells *c, size_t *cur)
+                            size_t m, double tol, cvt_cells *c, double **px,
+                            double **py, size_t *nk)
 {
     const cvt_idx inf = CVT_DT_INF(dt);
     const double gx = dt->xy[2 * (size_t)i], gy = dt->xy[2 * (size_t)i + 1];
@@ -157,17 +160,79 @@ static cvt_status clip_cell(const cvt_dt *dt, const cvt_domain *dom, cvt_idx i,
         double *s = ax; ax = bx; bx = s;
         s = ay; ay = by; by = s;
     }
-    CVT_TRY(cvt_cells_reserve_vertices(c, *cur, k));
-    for (size_t q = 0; q < k; q++) {
-        c->vx[*cur + q] = ax[q] + gx;
-        c->vy[*cur + q] = ay[q] + gy;
-    }
-    *cur += k;
+    *px = ax, *py = ay, *nk = k;
     return CVT_OK;
 }
 
-static cvt_status fill_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
-                          double tol, int direct);
+/* The circumcentres of a fan of m triangles into ox, oy (room for m), less
+ * repeats: cocircular neighbours give one Voronoi vertex several times, so
+ * a circumcentre within tol of the last one kept is dropped, and so are the
+ * last ones while within tol of the first.  Returns how many are kept. */
+static size_t fan_vertices(const double *cc, const cvt_idx *fan, size_t m, double tol,
+                           double *ox, double *oy)
+{
+    size_t k = 0;
+    for (size_t f = 0; f < m; f++) {
+        cvt_idx t = fan[f];
+        double x = cc[2 * (size_t)t], y = cc[2 * (size_t)t + 1];
+        if (k > 0 && fabs(x - ox[k - 1]) <= tol && fabs(y - oy[k - 1]) <= tol) continue;
+        ox[k] = x, oy[k] = y;
+        k++;
+    }
+    while (k > 1 && fabs(ox[k - 1] - ox[0]) <= tol && fabs(oy[k - 1] - oy[0]) <= tol) k--;
+    return k;
+}
+
+/* The same into a row of exactly m vertices, for a cell known to have that
+ * many: 1 when no circumcentre repeats (the row is the cell), else 0 (the
+ * row is partly written, the caller builds the cell with l2_cell). */
+static int fan_row(const double *cc, const cvt_idx *fan, size_t m, double tol, double *ox,
+                   double *oy)
+{
+    double x0 = cc[2 * (size_t)fan[0]], y0 = cc[2 * (size_t)fan[0] + 1], lx = x0, ly = y0;
+    ox[0] = x0, oy[0] = y0;
+    for (size_t f = 1; f < m; f++) {
+        cvt_idx t = fan[f];
+        double x = cc[2 * (size_t)t], y = cc[2 * (size_t)t + 1];
+        if (fabs(x - lx) <= tol && fabs(y - ly) <= tol) return 0;
+        ox[f] = x, oy[f] = y;
+        lx = x, ly = y;
+    }
+    return !(m > 1 && fabs(lx - x0) <= tol && fabs(ly - y0) <= tol);
+}
+
+/* Is the fan's cell unbounded or reaching out of the domain? */
+static int fan_clipped(const cvt_cells *c, size_t m, int ghost)
+{
+    if (ghost) return 1;
+    for (size_t f = 0; f < m; f++)
+        if (!c->cc_in[c->fan[f]]) return 1;
+    return 0;
+}
+
+/* The cell of generator i (not a duplicate) in scratch: *px, *py point to
+ * its *nk vertices, valid until the next call; *clipped says if it needed
+ * the clip. */
+static cvt_status l2_cell(const cvt_dt *dt, const cvt_domain *dom, cvt_idx i, double tol,
+                          cvt_cells *c, double **px, double **py, size_t *nk, int *clipped)
+{
+    int ghost;
+    cvt_status st;
+    size_t m = walk_fan(dt, i, c, &ghost, &st);
+    CVT_TRY(st);
+    CVT_ASSERT(m >= 2);
+    *clipped = fan_clipped(c, m, ghost);
+    if (*clipped) {
+        CVT_TRY(clip_cell(dt, dom, i, m, tol, c, px, py, nk));
+        const double gx = dt->xy[2 * (size_t)i], gy = dt->xy[2 * (size_t)i + 1];
+        for (size_t q = 0; q < *nk; q++) (*px)[q] += gx, (*py)[q] += gy;
+        return CVT_OK;
+    }
+    CVT_TRY(cvt_cells_reserve_scratch(c, m));
+    *px = c->sx, *py = c->sy;
+    *nk = fan_vertices(c->cc, c->fan, m, tol, c->sx, c->sy);
+    return CVT_OK;
+}
 
 /* Are the generators numbered along a space-filling curve, or something as
  * local?  The mean step between consecutive generators is then about the
@@ -188,6 +253,155 @@ static int coherent(const double *xy, size_t n)
     return walk < 8.0 * spacing * (double)(n - 1);
 }
 
+/* Generators numbered along a curve: the cells one by one in their own
+ * order, each written where the last one ended. */
+static cvt_status fill_direct(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
+                              double tol)
+{
+    size_t n = dt->n_points;
+    CVT_TRY(cvt_cells_reserve_vertices(c, 0, 6 * n + 64));
+    size_t cur = 0;
+    for (size_t i = 0; i < n; i++) {
+        c->start[i] = (cvt_idx)cur;
+        if (dt->dup_of[i] != i) continue;
+        int ghost;
+        cvt_status st;
+        size_t m = walk_fan(dt, (cvt_idx)i, c, &ghost, &st);
+        CVT_TRY(st);
+        CVT_ASSERT(m >= 2);
+        if (fan_clipped(c, m, ghost)) {
+            double *ax, *ay;
+            size_t k;
+            CVT_TRY(clip_cell(dt, dom, (cvt_idx)i, m, tol, c, &ax, &ay, &k));
+            CVT_TRY(cvt_cells_reserve_vertices(c, cur, k));
+            const double gx = dt->xy[2 * i], gy = dt->xy[2 * i + 1];
+            for (size_t q = 0; q < k; q++) c->vx[cur + q] = ax[q] + gx, c->vy[cur + q] = ay[q] + gy;
+            cur += k;
+            c->n_clipped++;
+            continue;
+        }
+        CVT_TRY(cvt_cells_reserve_vertices(c, cur, m));
+        cur += fan_vertices(c->cc, c->fan, m, tol, c->vx + cur, c->vy + cur);
+    }
+    c->start[n] = (cvt_idx)cur;
+    return CVT_OK;
+}
+
+#define SPECIAL ((cvt_idx)1 << 31)
+
+/* Marks generator v's row length as to be counted by building the cell. */
+static void mark(cvt_idx *cnt, cvt_idx *marked, size_t *n_marked, cvt_idx v)
+{
+    if (cnt[v] & SPECIAL) return;
+    cnt[v] |= SPECIAL;
+    marked[(*n_marked)++] = v;
+}
+
+/* Generators numbered any other way.  Walking them in their own order would
+ * jump across the triangulation at every cell (about 4x slower at 1e6
+ * points than the insertion order, whose rounds each follow a Hilbert
+ * curve), so the cells are made in insertion order and written straight to
+ * their rows in generator order, which needs every row's length first.
+ * Most cells have one vertex per triangle around the generator: those
+ * lengths are counted over the triangles, while the circumcentres are
+ * computed.  The others, marked there, are built once just to count them:
+ * the cells that need the clip (a ghost or a circumcentre out of the
+ * domain around the generator) and those with a repeated vertex (two
+ * circumcentres within tol across an edge of the generator).  Then the
+ * rows are laid out, and each cell is built again and written to its row
+ * (reading the inputs of the next cells ahead). */
+static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
+                                 double tol, size_t nd)
+{
+    size_t n = dt->n_points, nt = dt->n_tri, ng = dt->n_ghost;
+    if (n > c->cap_ts)
+        CVT_TRY(cvt_grow(c->alloc, (void **)&c->tstart, &c->cap_ts, n, sizeof(cvt_idx)));
+    cvt_idx *cnt = c->start + 1, *marked = c->tstart;
+    size_t n_marked = 0;
+    memset(c->start, 0, (n + 1) * sizeof *c->start);
+    const double *xy = dt->xy;
+    double *cc = c->cc;
+    enum { TRI_AHEAD = 8 };
+    for (size_t t = 0; t < nt; t++) {
+        const cvt_idx *v = dt->tri_v + 3 * t, *a = dt->tri_adj + 3 * t;
+        if (t + TRI_AHEAD < nt)
+            for (int q = 0; q < 3; q++) {
+                cvt_idx w = v[3 * TRI_AHEAD + q];
+                __builtin_prefetch(xy + 2 * (size_t)w);
+                __builtin_prefetch(cnt + w, 1);
+            }
+        double x, y;
+        circumcentre(xy + 2 * (size_t)v[0], xy + 2 * (size_t)v[1], xy + 2 * (size_t)v[2], &x, &y);
+        cc[2 * t] = x, cc[2 * t + 1] = y;
+        int in = in_convex(c->edges, nd, x, y, tol);
+        c->cc_in[t] = (unsigned char)in;
+        cnt[v[0]]++, cnt[v[1]]++, cnt[v[2]]++;
+        if (!in) {
+            for (int q = 0; q < 3; q++) mark(cnt, marked, &n_marked, v[q]);
+            continue;
+        }
+        /* each interior edge once, from its later triangle (ghosts come
+         * after every finite one) */
+        for (int e = 0; e < 3; e++) {
+            cvt_idx u = a[e];
+            if (u >= t) continue;
+            if (fabs(x - cc[2 * (size_t)u]) <= tol && fabs(y - cc[2 * (size_t)u + 1]) <= tol)
+                mark(cnt, marked, &n_marked, v[NXT(e)]),
+                    mark(cnt, marked, &n_marked, v[NXT(NXT(e))]);
+        }
+    }
+    for (size_t t = nt; t < nt + ng; t++)
+        mark(cnt, marked, &n_marked, dt->tri_v[3 * t]),
+            mark(cnt, marked, &n_marked, dt->tri_v[3 * t + 1]);
+    for (size_t q = 0; q < n_marked; q++) {
+        cvt_idx i = marked[q];
+        double *px, *py;
+        size_t k;
+        int clipped;
+        CVT_TRY(l2_cell(dt, dom, i, tol, c, &px, &py, &k, &clipped));
+        cnt[i] = (cvt_idx)k;
+    }
+    for (size_t i = 0; i < n; i++) c->start[i + 1] += c->start[i];
+    CVT_TRY(cvt_cells_reserve_vertices(c, 0, c->start[n]));
+    enum { AHEAD = 16, NEAR = 6 };
+    const cvt_idx *ord = dt->order, *st = c->start;
+    double *vx = c->vx, *vy = c->vy;
+    for (size_t k = 0; k < n; k++) {
+        if (k + AHEAD < n) {
+            cvt_idx j = ord[k + AHEAD];
+            __builtin_prefetch(dt->vert_tri + j);
+            __builtin_prefetch(st + j);
+        }
+        if (k + NEAR < n) {
+            cvt_idx j = ord[k + NEAR], t = dt->vert_tri[j];
+            if (t != CVT_NONE) {
+                __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
+                __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
+            }
+            __builtin_prefetch(vx + st[j], 1);
+            __builtin_prefetch(vy + st[j], 1);
+        }
+        cvt_idx i = ord[k];
+        if (dt->vert_tri[i] == CVT_NONE) continue; /* a duplicate */
+        size_t row = st[i], room = st[i + 1] - row;
+        int ghost;
+        cvt_status s;
+        size_t m = walk_fan(dt, i, c, &ghost, &s);
+        CVT_TRY(s);
+        CVT_ASSERT(m >= 2);
+        int clipped = fan_clipped(c, m, ghost);
+        if (!clipped && m == room && fan_row(cc, c->fan, m, tol, vx + row, vy + row)) continue;
+        double *px, *py;
+        size_t nk;
+        CVT_TRY(l2_cell(dt, dom, i, tol, c, &px, &py, &nk, &clipped));
+        CVT_ASSERT(nk == room);
+        memcpy(vx + row, px, nk * sizeof *vx);
+        memcpy(vy + row, py, nk * sizeof *vy);
+        c->n_clipped += (size_t)clipped;
+    }
+    return CVT_OK;
+}
+
 static cvt_status build_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
                            double tol)
 {
@@ -197,6 +411,8 @@ static cvt_status build_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c
     if (nt > c->cap_in)
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->cc_in, &c->cap_in, nt, 1));
     CVT_TRY(domain_edges(dom, c));
+    c->n_clipped = 0;
+    if (!coherent(dt->xy, n)) return fill_scattered(dt, dom, c, tol, nd);
     /* each circumcentre, and whether it lies in the domain, once per
      * triangle (three cells read it) */
     for (size_t t = 0; t < nt; t++) {
@@ -207,93 +423,7 @@ static cvt_status build_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c
         c->cc[2 * t] = x, c->cc[2 * t + 1] = y;
         c->cc_in[t] = (unsigned char)in_convex(c->edges, nd, x, y, tol);
     }
-    /* Cells are computed in the triangulation's insertion order, whose
-     * rounds each follow a Hilbert curve, so neighbouring cells share
-     * triangles in cache, and then put in generator order.  On randomly
-     * numbered input this is ~4x faster at 1e6 points than walking the
-     * generators in their own order; when the generators are themselves
-     * numbered along a curve (the Lloyd engine renumbers them so, see
-     * coherent) their own order is as good, and the cells are written in
-     * place. */
-    const cvt_idx *ord = dt->order;
-    int direct = coherent(dt->xy, n);
-    if (!direct) {
-        if (n + 1 > c->cap_ts)
-            CVT_TRY(cvt_grow(c->alloc, (void **)&c->tstart, &c->cap_ts, n + 1, sizeof(cvt_idx)));
-        /* compute into the second pair of vertex arrays */
-        double *sx = c->vx, *sy = c->vy;
-        size_t scap = c->cap_v;
-        c->vx = c->tvx, c->vy = c->tvy, c->cap_v = c->cap_t;
-        c->tvx = sx, c->tvy = sy, c->cap_t = scap;
-    }
-    cvt_status st = fill_l2(dt, dom, c, tol, direct);
-    if (!direct) {
-        /* back: vx/vy are the output again, tvx/tvy hold the cells in
-         * insertion order */
-        double *sx = c->vx, *sy = c->vy;
-        size_t scap = c->cap_v;
-        c->vx = c->tvx, c->vy = c->tvy, c->cap_v = c->cap_t;
-        c->tvx = sx, c->tvy = sy, c->cap_t = scap;
-    }
-    CVT_TRY(st);
-    if (direct) return CVT_OK;
-    size_t total = c->tstart[n];
-    CVT_TRY(cvt_cells_reserve_vertices(c, 0, total));
-    c->start[0] = 0;
-    for (size_t k = 0; k < n; k++) c->start[ord[k] + 1] = c->tstart[k + 1] - c->tstart[k];
-    for (size_t i = 0; i < n; i++) c->start[i + 1] += c->start[i];
-    for (size_t k = 0; k < n; k++) {
-        size_t from = c->tstart[k], m = c->tstart[k + 1] - from, to = c->start[ord[k]];
-        memcpy(c->vx + to, c->tvx + from, m * sizeof(double));
-        memcpy(c->vy + to, c->tvy + from, m * sizeof(double));
-    }
-    return CVT_OK;
-}
-
-/* The cells one by one: with `direct` in generator order, into start[];
- * otherwise in insertion order (position k is generator dt->order[k]), into
- * tstart[]. */
-static cvt_status fill_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
-                          double tol, int direct)
-{
-    size_t n = dt->n_points;
-    cvt_idx *starts = direct ? c->start : c->tstart;
-    CVT_TRY(cvt_cells_reserve_vertices(c, 0, 6 * n + 64));
-    size_t cur = 0;
-    c->n_clipped = 0;
-    for (size_t k = 0; k < n; k++) {
-        size_t i = direct ? k : dt->order[k];
-        starts[k] = (cvt_idx)cur;
-        if (dt->dup_of[i] != i) continue;
-        int ghost;
-        cvt_status st;
-        size_t m = walk_fan(dt, (cvt_idx)i, c, &ghost, &st);
-        CVT_TRY(st);
-        CVT_ASSERT(m >= 2);
-        int inside = !ghost;
-        for (size_t f = 0; f < m && inside; f++) inside = c->cc_in[c->fan[f]];
-        if (!inside) {
-            CVT_TRY(clip_cell(dt, dom, (cvt_idx)i, m, tol, c, &cur));
-            c->n_clipped++;
-            continue;
-        }
-        CVT_TRY(cvt_cells_reserve_vertices(c, cur, m));
-        size_t k0 = cur;
-        for (size_t f = 0; f < m; f++) {
-            cvt_idx t = c->fan[f];
-            double x = c->cc[2 * (size_t)t], y = c->cc[2 * (size_t)t + 1];
-            /* cocircular neighbours give one Voronoi vertex several times */
-            if (cur > k0 && fabs(x - c->vx[cur - 1]) <= tol && fabs(y - c->vy[cur - 1]) <= tol)
-                continue;
-            c->vx[cur] = x, c->vy[cur] = y;
-            cur++;
-        }
-        while (cur - k0 > 1 && fabs(c->vx[cur - 1] - c->vx[k0]) <= tol &&
-               fabs(c->vy[cur - 1] - c->vy[k0]) <= tol)
-            cur--;
-    }
-    starts[n] = (cvt_idx)cur;
-    return CVT_OK;
+    return fill_direct(dt, dom, c, tol);
 }
 
 cvt_status cvt_cells_build(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
