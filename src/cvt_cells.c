@@ -110,14 +110,16 @@ static int in_convex(const double *edges, size_t m, double x, double y, double t
     return 1;
 }
 
-/* The triangles around vertex i, counter-clockwise, into c->fan.  Returns
- * their number, or 0 on a broken structure; *ghost says if one is a ghost. */
-static size_t walk_fan(const cvt_dt *dt, cvt_idx i, cvt_cells *c, int *ghost,
+/* The triangles around vertex i, counter-clockwise from t0 = vert_tri[i],
+ * into c->fan.  Returns their number, or 0 on a broken structure; *ghost
+ * says if one is a ghost (the ghosts come after the finite triangles). */
+static size_t walk_fan(const cvt_dt *dt, cvt_idx i, cvt_idx t0, cvt_cells *c, int *ghost,
                        cvt_status *st)
 {
-    const cvt_idx inf = CVT_DT_INF(dt);
-    cvt_idx t0 = dt->vert_tri[i], t = t0;
+    const cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
+    cvt_idx t = t0, nt = (cvt_idx)dt->n_tri;
     size_t m = 0, limit = dt->n_tri + dt->n_ghost;
+    int g = 0;
     *ghost = 0;
     *st = CVT_OK;
     do {
@@ -125,13 +127,18 @@ static size_t walk_fan(const cvt_dt *dt, cvt_idx i, cvt_cells *c, int *ghost,
             *st = cvt_cells_reserve_scratch(c, 2 * m + 16);
             if (*st != CVT_OK) return 0;
         }
-        const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
-        int k = v[0] == i ? 0 : v[1] == i ? 1 : v[2] == i ? 2 : -1;
-        if (k < 0 || m > limit) return 0;
-        if (v[0] == inf || v[1] == inf || v[2] == inf) *ghost = 1;
+        if (m > limit) return 0;
+        const cvt_idx *v = tv + 3 * (size_t)t, *a = ta + 3 * (size_t)t;
+        /* the next triangle is across the edge from i to the vertex before
+         * it: the neighbour opposite the vertex after it (loaded with the
+         * vertices, then picked) */
+        cvt_idx a0 = a[0], a1 = a[1], a2 = a[2];
+        g |= t >= nt;
         c->fan[m++] = t;
-        t = dt->tri_adj[3 * (size_t)t + NXT(k)];
+        t = v[0] == i ? a1 : v[1] == i ? a2 : v[2] == i ? a0 : CVT_NONE;
+        if (t == CVT_NONE) return 0;
     } while (t != t0);
+    *ghost = g;
     return m;
 }
 
@@ -218,7 +225,7 @@ static cvt_status l2_cell(const cvt_dt *dt, const cvt_domain *dom, cvt_idx i, do
 {
     int ghost;
     cvt_status st;
-    size_t m = walk_fan(dt, i, c, &ghost, &st);
+    size_t m = walk_fan(dt, i, dt->vert_tri[i], c, &ghost, &st);
     CVT_TRY(st);
     CVT_ASSERT(m >= 2);
     *clipped = fan_clipped(c, m, ghost);
@@ -266,7 +273,7 @@ static cvt_status fill_direct(const cvt_dt *dt, const cvt_domain *dom, cvt_cells
         if (dt->dup_of[i] != i) continue;
         int ghost;
         cvt_status st;
-        size_t m = walk_fan(dt, (cvt_idx)i, c, &ghost, &st);
+        size_t m = walk_fan(dt, (cvt_idx)i, dt->vert_tri[i], c, &ghost, &st);
         CVT_TRY(st);
         CVT_ASSERT(m >= 2);
         if (fan_clipped(c, m, ghost)) {
@@ -314,8 +321,8 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
                                  double tol, size_t nd)
 {
     size_t n = dt->n_points, nt = dt->n_tri, ng = dt->n_ghost;
-    if (n > c->cap_ts)
-        CVT_TRY(cvt_grow(c->alloc, (void **)&c->tstart, &c->cap_ts, n, sizeof(cvt_idx)));
+    if (2 * n + 1 > c->cap_ts)
+        CVT_TRY(cvt_grow(c->alloc, (void **)&c->tstart, &c->cap_ts, 2 * n + 1, sizeof(cvt_idx)));
     cvt_idx *cnt = c->start + 1, *marked = c->tstart;
     size_t n_marked = 0;
     memset(c->start, 0, (n + 1) * sizeof *c->start);
@@ -361,32 +368,36 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
         CVT_TRY(l2_cell(dt, dom, i, tol, c, &px, &py, &k, &clipped));
         cnt[i] = (cvt_idx)k;
     }
-    for (size_t i = 0; i < n; i++) c->start[i + 1] += c->start[i];
+    /* the rows, and next to each row's start the generator's first
+     * triangle: one place to read per cell below */
+    cvt_idx *rec = c->tstart;
+    for (size_t i = 0; i < n; i++) {
+        c->start[i + 1] += c->start[i];
+        rec[2 * i] = c->start[i], rec[2 * i + 1] = dt->vert_tri[i];
+    }
+    rec[2 * n] = c->start[n];
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, c->start[n]));
     enum { AHEAD = 16, NEAR = 6 };
-    const cvt_idx *ord = dt->order, *st = c->start;
+    const cvt_idx *ord = dt->order;
     double *vx = c->vx, *vy = c->vy;
     for (size_t k = 0; k < n; k++) {
-        if (k + AHEAD < n) {
-            cvt_idx j = ord[k + AHEAD];
-            __builtin_prefetch(dt->vert_tri + j);
-            __builtin_prefetch(st + j);
-        }
+        if (k + AHEAD < n) __builtin_prefetch(rec + 2 * (size_t)ord[k + AHEAD]);
         if (k + NEAR < n) {
-            cvt_idx j = ord[k + NEAR], t = dt->vert_tri[j];
-            if (t != CVT_NONE) {
-                __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
-                __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
+            const cvt_idx *r = rec + 2 * (size_t)ord[k + NEAR];
+            if (r[1] != CVT_NONE) {
+                __builtin_prefetch(dt->tri_v + 3 * (size_t)r[1]);
+                __builtin_prefetch(dt->tri_adj + 3 * (size_t)r[1]);
             }
-            __builtin_prefetch(vx + st[j], 1);
-            __builtin_prefetch(vy + st[j], 1);
+            __builtin_prefetch(vx + r[0], 1);
+            __builtin_prefetch(vy + r[0], 1);
         }
         cvt_idx i = ord[k];
-        if (dt->vert_tri[i] == CVT_NONE) continue; /* a duplicate */
-        size_t row = st[i], room = st[i + 1] - row;
+        const cvt_idx *r = rec + 2 * (size_t)i;
+        if (r[1] == CVT_NONE) continue; /* a duplicate */
+        size_t row = r[0], room = r[2] - row;
         int ghost;
         cvt_status s;
-        size_t m = walk_fan(dt, i, c, &ghost, &s);
+        size_t m = walk_fan(dt, i, r[1], c, &ghost, &s);
         CVT_TRY(s);
         CVT_ASSERT(m >= 2);
         int clipped = fan_clipped(c, m, ghost);
