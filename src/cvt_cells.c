@@ -313,13 +313,21 @@ static void mark(cvt_idx *cnt, cvt_idx *marked, size_t *n_marked, cvt_idx v)
  * lengths are counted over the triangles, while the circumcentres are
  * computed.  The others, marked there, are built once just to count them:
  * the cells that need the clip (a ghost or a circumcentre out of the
- * domain around the generator) and those with a repeated vertex (two
- * circumcentres within tol across an edge of the generator).  Then the
- * rows are laid out, and each cell is built again and written to its row
- * (reading the inputs of the next cells ahead). */
+ * domain around the generator) and, when `exact`, those with a repeated
+ * vertex (two circumcentres within tol across an edge of the generator).
+ * Then the rows are laid out, and each cell is built again and written to
+ * its row (reading the inputs of the next cells ahead).
+ *
+ * Repeated vertices need four generators cocircular to within rounding: an
+ * exact grid has them everywhere, random points practically never.  So the
+ * first try does not look for them (the comparison across every edge costs
+ * about 7% of the cells); a cell that then turns out shorter than its row
+ * sets *redo, and the caller starts again with `exact`. */
 static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
-                                 double tol, size_t nd)
+                                 double tol, size_t nd, int exact, int *redo)
 {
+    *redo = 0;
+    c->n_clipped = 0;
     size_t n = dt->n_points, nt = dt->n_tri, ng = dt->n_ghost;
     if (2 * n + 1 > c->cap_ts)
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->tstart, &c->cap_ts, 2 * n + 1, sizeof(cvt_idx)));
@@ -349,7 +357,7 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
         }
         /* each interior edge once, from its later triangle (ghosts come
          * after every finite one) */
-        for (int e = 0; e < 3; e++) {
+        for (int e = 0; e < 3 && exact; e++) {
             cvt_idx u = a[e];
             if (u >= t) continue;
             if (fabs(x - cc[2 * (size_t)u]) <= tol && fabs(y - cc[2 * (size_t)u + 1]) <= tol)
@@ -405,6 +413,10 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
         double *px, *py;
         size_t nk;
         CVT_TRY(l2_cell(dt, dom, i, tol, c, &px, &py, &nk, &clipped));
+        if (nk != room && !exact) {
+            *redo = 1;
+            return CVT_OK;
+        }
         CVT_ASSERT(nk == room);
         memcpy(vx + row, px, nk * sizeof *vx);
         memcpy(vy + row, py, nk * sizeof *vy);
@@ -423,7 +435,13 @@ static cvt_status build_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->cc_in, &c->cap_in, nt, 1));
     CVT_TRY(domain_edges(dom, c));
     c->n_clipped = 0;
-    if (!coherent(dt->xy, n)) return fill_scattered(dt, dom, c, tol, nd);
+    if (!coherent(dt->xy, n)) {
+        int redo;
+        CVT_TRY(fill_scattered(dt, dom, c, tol, nd, 0, &redo));
+        if (redo) CVT_TRY(fill_scattered(dt, dom, c, tol, nd, 1, &redo));
+        CVT_ASSERT(!redo);
+        return CVT_OK;
+    }
     /* each circumcentre, and whether it lies in the domain, once per
      * triangle (three cells read it) */
     for (size_t t = 0; t < nt; t++) {
