@@ -191,21 +191,25 @@ static size_t fan_vertices(const double *cc, const cvt_idx *fan, size_t m, doubl
 }
 
 /* The same into a row of exactly m vertices, for a cell known to have that
- * many: 1 when no circumcentre repeats (the row is the cell), else 0 (the
- * row is partly written, the caller builds the cell with l2_cell). */
-static int fan_row(const double *cc, const cvt_idx *fan, size_t m, double tol, double *ox,
-                   double *oy)
+ * many and a fan without ghosts: 1 when every circumcentre lies in the
+ * domain and none repeats (the row is the cell), else 0 (the row is partly
+ * written, the caller builds the cell with l2_cell). */
+static int fan_row(const double *cc, const unsigned char *cc_in, const cvt_idx *fan, size_t m,
+                   double tol, double *ox, double *oy)
 {
-    double x0 = cc[2 * (size_t)fan[0]], y0 = cc[2 * (size_t)fan[0] + 1], lx = x0, ly = y0;
+    cvt_idx t = fan[0];
+    double x0 = cc[2 * (size_t)t], y0 = cc[2 * (size_t)t + 1], lx = x0, ly = y0;
+    int in = cc_in[t];
     ox[0] = x0, oy[0] = y0;
     for (size_t f = 1; f < m; f++) {
-        cvt_idx t = fan[f];
+        t = fan[f];
         double x = cc[2 * (size_t)t], y = cc[2 * (size_t)t + 1];
+        in &= cc_in[t];
         if (fabs(x - lx) <= tol && fabs(y - ly) <= tol) return 0;
         ox[f] = x, oy[f] = y;
         lx = x, ly = y;
     }
-    return !(m > 1 && fabs(lx - x0) <= tol && fabs(ly - y0) <= tol);
+    return in && !(m > 1 && fabs(lx - x0) <= tol && fabs(ly - y0) <= tol);
 }
 
 /* Is the fan's cell unbounded or reaching out of the domain? */
@@ -408,10 +412,11 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
         size_t m = walk_fan(dt, i, r[1], c, &ghost, &s);
         CVT_TRY(s);
         CVT_ASSERT(m >= 2);
-        int clipped = fan_clipped(c, m, ghost);
-        if (!clipped && m == room && fan_row(cc, c->fan, m, tol, vx + row, vy + row)) continue;
+        if (!ghost && m == room && fan_row(cc, c->cc_in, c->fan, m, tol, vx + row, vy + row))
+            continue;
         double *px, *py;
         size_t nk;
+        int clipped;
         CVT_TRY(l2_cell(dt, dom, i, tol, c, &px, &py, &nk, &clipped));
         if (nk != room && !exact) {
             *redo = 1;
