@@ -260,6 +260,147 @@ static void fixtures(cvt_norm norm)
     cvt_domain_free(&box);
 }
 
+/* Points in a random order (Fisher-Yates with the library's generator). */
+static void shuffle(double *xy, size_t n, uint64_t seed)
+{
+    cvt_rng r;
+    cvt_rng_seed(&r, seed);
+    for (size_t i = n - 1; i > 0; i--) {
+        size_t j = (size_t)(cvt_rng_uniform(&r) * (double)(i + 1));
+        if (j > i) j = i;
+        double x = xy[2 * i], y = xy[2 * i + 1];
+        xy[2 * i] = xy[2 * j], xy[2 * i + 1] = xy[2 * j + 1];
+        xy[2 * j] = x, xy[2 * j + 1] = y;
+    }
+}
+
+/* Randomly numbered generators take another way through cvt_cells (made in
+ * the triangulation's order and written to rows laid out beforehand, with
+ * a second try when cocircular generators repeat a Voronoi vertex): the
+ * full check on such sets, cocircular and with duplicates. */
+static void test_cells_l2_random_numbering(void)
+{
+    cvt_domain unit;
+    cvt_domain_init(&unit, NULL);
+    CHECK_OK(cvt_domain_box(&unit, 0, 0, 1, 1));
+    size_t m = 40, n = m * m;
+    double *xy = malloc(2 * n * sizeof *xy);
+    for (size_t i = 0; i < n; i++) {
+        xy[2 * i] = (0.5 + (double)(i % m)) / (double)m;
+        xy[2 * i + 1] = (0.5 + (double)(i / m)) / (double)m;
+    }
+    shuffle(xy, n, 21);
+    check_cells("L2 shuffled grid 40x40", CVT_NORM_L2, xy, n, &unit, 50000, 22);
+    /* one generator in ten a copy of another */
+    cvt_rng r;
+    cvt_rng_seed(&r, 23);
+    for (size_t q = 0; q < n / 10; q++) {
+        size_t a = (size_t)(cvt_rng_uniform(&r) * (double)n) % n;
+        size_t b = (size_t)(cvt_rng_uniform(&r) * (double)n) % n;
+        xy[2 * a] = xy[2 * b], xy[2 * a + 1] = xy[2 * b + 1];
+    }
+    check_cells("L2 shuffled grid with duplicates", CVT_NORM_L2, xy, n, &unit, 50000, 24);
+    free(xy);
+    xy = rand_in_box(3000, 25, 0, 0, 1, 1);
+    for (size_t q = 0; q < 300; q++) {
+        size_t a = (size_t)(cvt_rng_uniform(&r) * 3000.0) % 3000;
+        size_t b = (size_t)(cvt_rng_uniform(&r) * 3000.0) % 3000;
+        xy[2 * a] = xy[2 * b], xy[2 * a + 1] = xy[2 * b + 1];
+    }
+    check_cells("L2 random 3000 with duplicates", CVT_NORM_L2, xy, 3000, &unit, 50000, 26);
+    free(xy);
+    cvt_domain_free(&unit);
+}
+
+/* Are polygons a and b (k vertices each) the same up to where they start,
+ * to within tol in each coordinate? */
+static int same_cycle(const double *ax, const double *ay, const double *bx, const double *by,
+                      size_t k, double tol)
+{
+    for (size_t s = 0; s < k; s++) {
+        size_t q = 0;
+        while (q < k && fabs(ax[q] - bx[(q + s) % k]) <= tol && fabs(ay[q] - by[(q + s) % k]) <= tol)
+            q++;
+        if (q == k) return 1;
+    }
+    return 0;
+}
+
+/* One point set numbered two ways, randomly and along strips (so the cells
+ * are built one way and the other): each point gets the same cell, vertex
+ * for vertex, to rounding. */
+static void compare_numberings(const char *name, const double *xy, size_t n,
+                               const cvt_domain *dom)
+{
+    /* the strip order: rows of about sqrt(n) points, alternately left to
+     * right and right to left; p[j] is the random index of point j */
+    size_t rows = (size_t)sqrt((double)n) + 1, *p = malloc(n * sizeof *p);
+    double *key = malloc(n * sizeof *key), *sxy = malloc(2 * n * sizeof *sxy);
+    double h = (dom->ymax - dom->ymin) / (double)rows, w = dom->xmax - dom->xmin;
+    for (size_t i = 0; i < n; i++) {
+        double row = floor((xy[2 * i + 1] - dom->ymin) / h);
+        double x = (xy[2 * i] - dom->xmin) / w;
+        key[i] = row * 4 + ((size_t)row % 2 ? 2 - x : 1 + x);
+        p[i] = i;
+    }
+    for (size_t i = 1; i < n; i++) /* insertion sort by key */
+        for (size_t j = i; j > 0 && key[p[j - 1]] > key[p[j]]; j--) {
+            size_t t = p[j];
+            p[j] = p[j - 1], p[j - 1] = t;
+        }
+    for (size_t j = 0; j < n; j++) sxy[2 * j] = xy[2 * p[j]], sxy[2 * j + 1] = xy[2 * p[j] + 1];
+    cvt_dt da, db;
+    cvt_cells ca, cb;
+    cvt_dt_init(&da, CVT_NORM_L2, NULL);
+    cvt_dt_init(&db, CVT_NORM_L2, NULL);
+    cvt_cells_init(&ca, NULL);
+    cvt_cells_init(&cb, NULL);
+    CHECK_OK(cvt_dt_build(&da, xy, n));
+    CHECK_OK(cvt_dt_build(&db, sxy, n));
+    CHECK_OK(cvt_cells_build(&da, dom, &ca));
+    CHECK_OK(cvt_cells_build(&db, dom, &cb));
+    double tol = 1e-12 * fmax(w, dom->ymax - dom->ymin);
+    size_t bad = 0;
+    for (size_t j = 0; j < n && ca.n == n && cb.n == n; j++) {
+        size_t i = p[j], a0 = ca.start[i], b0 = cb.start[j], k = ca.start[i + 1] - a0;
+        if (cb.start[j + 1] - b0 != k ||
+            !same_cycle(ca.vx + a0, ca.vy + a0, cb.vx + b0, cb.vy + b0, k, tol)) {
+            if (bad++ < 3)
+                fprintf(stderr, "  %s: point %zu (%zu numbered randomly) has cells of %zu and %zu "
+                        "vertices that differ\n", name, j, i, (size_t)(cb.start[j + 1] - b0), k);
+        }
+    }
+    CHECK_MSG(bad == 0, "%s: %zu of %zu cells depend on the numbering", name, bad, n);
+    CHECK(ca.start[n] == cb.start[n] && ca.n_clipped == cb.n_clipped);
+    cvt_cells_free(&ca);
+    cvt_cells_free(&cb);
+    cvt_dt_free(&da);
+    cvt_dt_free(&db);
+    free(p);
+    free(key);
+    free(sxy);
+}
+
+static void test_cells_l2_numbering(void)
+{
+    cvt_domain unit;
+    cvt_domain_init(&unit, NULL);
+    CHECK_OK(cvt_domain_box(&unit, 0, 0, 1, 1));
+    double *xy = rand_in_box(20000, 27, 0, 0, 1, 1);
+    compare_numberings("L2 random 20000", xy, 20000, &unit);
+    free(xy);
+    size_t m = 60, n = m * m;
+    xy = malloc(2 * n * sizeof *xy);
+    for (size_t i = 0; i < n; i++) {
+        xy[2 * i] = (0.5 + (double)(i % m)) / (double)m;
+        xy[2 * i + 1] = (0.5 + (double)(i / m)) / (double)m;
+    }
+    shuffle(xy, n, 28);
+    compare_numberings("L2 grid 60x60", xy, n, &unit);
+    free(xy);
+    cvt_domain_free(&unit);
+}
+
 static void test_cells_l2(void) { fixtures(CVT_NORM_L2); }
 static void test_cells_linf(void) { fixtures(CVT_NORM_LINF); }
 
@@ -294,6 +435,8 @@ int main(void)
 {
     RUN(test_cells_l2);
     RUN(test_cells_linf);
+    RUN(test_cells_l2_random_numbering);
+    RUN(test_cells_l2_numbering);
     RUN(test_reuse);
     return harness_summary("test_cells");
 }
