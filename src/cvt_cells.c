@@ -298,14 +298,23 @@ static cvt_status fill_direct(const cvt_dt *dt, const cvt_domain *dom, cvt_cells
     return CVT_OK;
 }
 
-#define SPECIAL ((cvt_idx)1 << 31)
+/* Row lengths while counting: one byte a generator (a megabyte at 1e6
+ * points, which stays in cache), with MARKED for a generator whose cell is
+ * to be built to count it, and anything from MARKED - 1 on counted that way
+ * too. */
+enum { MARKED = 255 };
 
-/* Marks generator v's row length as to be counted by building the cell. */
-static void mark(cvt_idx *cnt, cvt_idx *marked, size_t *n_marked, cvt_idx v)
+static void mark(unsigned char *cnt, cvt_idx *marked, size_t *n_marked, cvt_idx v)
 {
-    if (cnt[v] & SPECIAL) return;
-    cnt[v] |= SPECIAL;
+    if (cnt[v] == MARKED) return;
+    cnt[v] = MARKED;
     marked[(*n_marked)++] = v;
+}
+
+static void count(unsigned char *cnt, cvt_idx *marked, size_t *n_marked, cvt_idx v)
+{
+    if (cnt[v] < MARKED - 1) cnt[v]++;
+    else mark(cnt, marked, n_marked, v);
 }
 
 /* Generators numbered any other way.  Walking them in their own order would
@@ -333,11 +342,15 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
     *redo = 0;
     c->n_clipped = 0;
     size_t n = dt->n_points, nt = dt->n_tri, ng = dt->n_ghost;
-    if (2 * n + 1 > c->cap_ts)
-        CVT_TRY(cvt_grow(c->alloc, (void **)&c->tstart, &c->cap_ts, 2 * n + 1, sizeof(cvt_idx)));
-    cvt_idx *cnt = c->start + 1, *marked = c->tstart;
+    /* scratch: the marked generators, later the rows and first triangles
+     * (2n + 1 words); after them the byte counts */
+    size_t words = 2 * n + 1 + (n + sizeof(cvt_idx) - 1) / sizeof(cvt_idx);
+    if (words > c->cap_ts)
+        CVT_TRY(cvt_grow(c->alloc, (void **)&c->tstart, &c->cap_ts, words, sizeof(cvt_idx)));
+    cvt_idx *marked = c->tstart;
+    unsigned char *cnt = (unsigned char *)(c->tstart + 2 * n + 1);
     size_t n_marked = 0;
-    memset(c->start, 0, (n + 1) * sizeof *c->start);
+    memset(cnt, 0, n);
     const double *xy = dt->xy;
     double *cc = c->cc;
     enum { TRI_AHEAD = 8 };
@@ -354,7 +367,7 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
         cc[2 * t] = x, cc[2 * t + 1] = y;
         int in = in_convex(c->edges, nd, x, y, tol);
         c->cc_in[t] = (unsigned char)in;
-        cnt[v[0]]++, cnt[v[1]]++, cnt[v[2]]++;
+        for (int q = 0; q < 3; q++) count(cnt, marked, &n_marked, v[q]);
         if (!in) {
             for (int q = 0; q < 3; q++) mark(cnt, marked, &n_marked, v[q]);
             continue;
@@ -378,13 +391,15 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
         size_t k;
         int clipped;
         CVT_TRY(l2_cell(dt, dom, i, tol, c, &px, &py, &k, &clipped));
-        cnt[i] = (cvt_idx)k;
+        c->start[i + 1] = (cvt_idx)k;
     }
     /* the rows, and next to each row's start the generator's first
      * triangle: one place to read per cell below */
     cvt_idx *rec = c->tstart;
+    c->start[0] = 0;
     for (size_t i = 0; i < n; i++) {
-        c->start[i + 1] += c->start[i];
+        cvt_idx len = cnt[i] == MARKED ? c->start[i + 1] : cnt[i];
+        c->start[i + 1] = c->start[i] + len;
         rec[2 * i] = c->start[i], rec[2 * i + 1] = dt->vert_tri[i];
     }
     rec[2 * n] = c->start[n];

@@ -309,6 +309,23 @@ static void test_cells_l2_random_numbering(void)
     }
     check_cells("L2 random 3000 with duplicates", CVT_NORM_L2, xy, 3000, &unit, 50000, 26);
     free(xy);
+    /* a generator with 300 Delaunay neighbours (row lengths past a byte):
+     * the centre of a circle of points, with random points around them */
+    n = 500;
+    xy = malloc(2 * n * sizeof *xy);
+    xy[0] = 0.5, xy[1] = 0.5;
+    for (size_t q = 1; q <= 300; q++) {
+        double a = 2 * 3.14159265358979323846 * (double)q / 300.0;
+        xy[2 * q] = 0.5 + 0.3 * cos(a), xy[2 * q + 1] = 0.5 + 0.3 * sin(a);
+    }
+    for (size_t q = 301; q < n;) {
+        double x = cvt_rng_uniform(&r), y = cvt_rng_uniform(&r);
+        if (hypot(x - 0.5, y - 0.5) < 0.35) continue;
+        xy[2 * q] = x, xy[2 * q + 1] = y, q++;
+    }
+    shuffle(xy, n, 29);
+    check_cells("L2 a cell of 300 vertices", CVT_NORM_L2, xy, n, &unit, 50000, 30);
+    free(xy);
     cvt_domain_free(&unit);
 }
 
