@@ -324,12 +324,13 @@ static void count(unsigned char *cnt, cvt_idx *marked, size_t *n_marked, cvt_idx
  * their rows in generator order, which needs every row's length first.
  * Most cells have one vertex per triangle around the generator: those
  * lengths are counted over the triangles, while the circumcentres are
- * computed.  The others, marked there, are built once just to count them:
- * the cells that need the clip (a ghost or a circumcentre out of the
+ * computed.  The others, marked there, are built on the side to count
+ * them: the cells that need the clip (a ghost or a circumcentre out of the
  * domain around the generator) and, when `exact`, those with a repeated
  * vertex (two circumcentres within tol across an edge of the generator).
- * Then the rows are laid out, and each cell is built again and written to
- * its row (reading the inputs of the next cells ahead).
+ * Then the rows are laid out, the marked cells copied to theirs, and the
+ * other cells built and written to their rows (reading the inputs of the
+ * next cells ahead).
  *
  * Repeated vertices need four generators cocircular to within rounding: an
  * exact grid has them everywhere, random points practically never.  So the
@@ -342,13 +343,13 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
     *redo = 0;
     c->n_clipped = 0;
     size_t n = dt->n_points, nt = dt->n_tri, ng = dt->n_ghost;
-    /* scratch: the marked generators, later the rows and first triangles
-     * (2n + 1 words); after them the byte counts */
-    size_t words = 2 * n + 1 + (n + sizeof(cvt_idx) - 1) / sizeof(cvt_idx);
+    /* scratch: the rows and first triangles (2n + 1 words), the byte
+     * counts, the marked generators (up to n) */
+    size_t cw = (n + sizeof(cvt_idx) - 1) / sizeof(cvt_idx), words = 3 * n + 1 + cw;
     if (words > c->cap_ts)
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->tstart, &c->cap_ts, words, sizeof(cvt_idx)));
-    cvt_idx *marked = c->tstart;
     unsigned char *cnt = (unsigned char *)(c->tstart + 2 * n + 1);
+    cvt_idx *marked = c->tstart + 2 * n + 1 + cw;
     size_t n_marked = 0;
     memset(cnt, 0, n);
     const double *xy = dt->xy;
@@ -385,25 +386,46 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
     for (size_t t = nt; t < nt + ng; t++)
         mark(cnt, marked, &n_marked, dt->tri_v[3 * t]),
             mark(cnt, marked, &n_marked, dt->tri_v[3 * t + 1]);
+    /* the marked cells one after the other into tvx, tvy */
+    size_t side = 0;
     for (size_t q = 0; q < n_marked; q++) {
         cvt_idx i = marked[q];
         double *px, *py;
         size_t k;
         int clipped;
         CVT_TRY(l2_cell(dt, dom, i, tol, c, &px, &py, &k, &clipped));
+        if (side + k > c->cap_t) {
+            size_t c1 = c->cap_t, c2 = c->cap_t, need = 2 * (side + k) + 64;
+            CVT_TRY(cvt_grow(c->alloc, (void **)&c->tvx, &c1, need, sizeof(double)));
+            CVT_TRY(cvt_grow(c->alloc, (void **)&c->tvy, &c2, need, sizeof(double)));
+            c->cap_t = c1 < c2 ? c1 : c2;
+        }
+        memcpy(c->tvx + side, px, k * sizeof(double));
+        memcpy(c->tvy + side, py, k * sizeof(double));
+        side += k;
         c->start[i + 1] = (cvt_idx)k;
+        c->n_clipped += (size_t)clipped;
     }
     /* the rows, and next to each row's start the generator's first
-     * triangle: one place to read per cell below */
+     * triangle (none for a marked one, already made): one place to read
+     * per cell below */
     cvt_idx *rec = c->tstart;
     c->start[0] = 0;
     for (size_t i = 0; i < n; i++) {
-        cvt_idx len = cnt[i] == MARKED ? c->start[i + 1] : cnt[i];
-        c->start[i + 1] = c->start[i] + len;
-        rec[2 * i] = c->start[i], rec[2 * i + 1] = dt->vert_tri[i];
+        int mk = cnt[i] == MARKED;
+        c->start[i + 1] = c->start[i] + (mk ? c->start[i + 1] : cnt[i]);
+        rec[2 * i] = c->start[i], rec[2 * i + 1] = mk ? CVT_NONE : dt->vert_tri[i];
     }
     rec[2 * n] = c->start[n];
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, c->start[n]));
+    side = 0;
+    for (size_t q = 0; q < n_marked; q++) {
+        cvt_idx i = marked[q];
+        size_t k = c->start[i + 1] - c->start[i];
+        memcpy(c->vx + c->start[i], c->tvx + side, k * sizeof(double));
+        memcpy(c->vy + c->start[i], c->tvy + side, k * sizeof(double));
+        side += k;
+    }
     enum { AHEAD = 16, NEAR = 6 };
     const cvt_idx *ord = dt->order;
     double *vx = c->vx, *vy = c->vy;
@@ -420,7 +442,7 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
         }
         cvt_idx i = ord[k];
         const cvt_idx *r = rec + 2 * (size_t)i;
-        if (r[1] == CVT_NONE) continue; /* a duplicate */
+        if (r[1] == CVT_NONE) continue; /* a duplicate, or marked */
         size_t row = r[0], room = r[2] - row;
         int ghost;
         cvt_status s;
