@@ -38,9 +38,10 @@ typedef struct cvt_cells {
     size_t cap_in;
     double *edges;      /* the domain's edge lines: unit normal and offset */
     size_t cap_edges;
-    double *tvx, *tvy;  /* cells in the triangulation's (Hilbert) order */
+    double *tvx, *tvy;  /* L2, generators numbered at random: the cells made
+                           before the rows are laid out (see cvt_cells.c) */
     size_t cap_t;
-    cvt_idx *tstart;
+    cvt_idx *tstart;    /* the same: row lengths and starts, marked cells */
     size_t cap_ts;
     size_t n_clipped;   /* cells that needed clipping in the last build */
 } cvt_cells;
