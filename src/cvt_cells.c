@@ -21,6 +21,13 @@
 
 #define NXT(i) ((i) == 2 ? 0 : (i) + 1)
 
+/* The fan walk runs once a cell: inlined into the loops over the cells. */
+#if defined(__GNUC__)
+#define CELL_INLINE inline __attribute__((always_inline))
+#else
+#define CELL_INLINE inline
+#endif
+
 void cvt_cells_init(cvt_cells *c, const cvt_allocator *a)
 {
     memset(c, 0, sizeof *c);
@@ -113,7 +120,7 @@ static int in_convex(const double *edges, size_t m, double x, double y, double t
 /* The triangles around vertex i, counter-clockwise from t0 = vert_tri[i],
  * into c->fan.  Returns their number, or 0 on a broken structure; *ghost
  * says if one is a ghost (the ghosts come after the finite triangles). */
-static size_t walk_fan(const cvt_dt *dt, cvt_idx i, cvt_idx t0, cvt_cells *c, int *ghost,
+static CELL_INLINE size_t walk_fan(const cvt_dt *dt, cvt_idx i, cvt_idx t0, cvt_cells *c, int *ghost,
                        cvt_status *st)
 {
     const cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
