@@ -198,24 +198,22 @@ static size_t fan_vertices(const double *cc, const cvt_idx *fan, size_t m, doubl
 }
 
 /* The walk around i and fan_vertices in one loop, into a row of m
- * vertices, for a cell expected to have one per triangle around i: 1 when
- * the fan closes after exactly m finite triangles, all with their
- * circumcentre in the domain and none repeating (the row is the cell),
- * else 0 (the row is partly written, the caller builds the cell with
- * l2_cell). */
-static int walk_row(const cvt_dt *dt, const double *cc, const unsigned char *cc_in, double tol,
-                    cvt_idx i, cvt_idx t0, size_t m, double *ox, double *oy)
+ * vertices, for a cell expected to have one per triangle around i, none of
+ * them with its circumcentre out of the domain (fill_scattered marked the
+ * generators of those): 1 when the fan closes after exactly m finite
+ * triangles and no circumcentre repeats (the row is the cell), else 0 (the
+ * row is partly written, the caller builds the cell with l2_cell). */
+static int walk_row(const cvt_dt *dt, const double *cc, double tol, cvt_idx i, cvt_idx t0,
+                    size_t m, double *ox, double *oy)
 {
     const cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
     const cvt_idx nt = (cvt_idx)dt->n_tri;
     cvt_idx t = t0;
     if (m < 2 || t >= nt) return 0;
     double x0 = cc[2 * (size_t)t], y0 = cc[2 * (size_t)t + 1], lx = x0, ly = y0;
-    int in = 1;
     for (size_t f = 0;;) {
         const cvt_idx *v = tv + 3 * (size_t)t, *a = ta + 3 * (size_t)t;
         cvt_idx a0 = a[0], a1 = a[1], a2 = a[2];
-        in &= cc_in[t];
         ox[f] = lx, oy[f] = ly;
         t = v[0] == i ? a1 : v[1] == i ? a2 : v[2] == i ? a0 : CVT_NONE;
         if (++f == m) break;
@@ -224,7 +222,7 @@ static int walk_row(const cvt_dt *dt, const double *cc, const unsigned char *cc_
         if (fabs(x - lx) <= tol && fabs(y - ly) <= tol) return 0;
         lx = x, ly = y;
     }
-    return in && t == t0 && !(fabs(lx - x0) <= tol && fabs(ly - y0) <= tol);
+    return t == t0 && !(fabs(lx - x0) <= tol && fabs(ly - y0) <= tol);
 }
 
 /* Is the fan's cell unbounded or reaching out of the domain? */
@@ -459,7 +457,7 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
         const cvt_idx *r = rec + 2 * (size_t)i;
         if (r[1] == CVT_NONE) continue; /* a duplicate, or marked */
         size_t row = r[0], room = r[2] - row;
-        if (walk_row(dt, cc, c->cc_in, tol, i, r[1], room, vx + row, vy + row)) continue;
+        if (walk_row(dt, cc, tol, i, r[1], room, vx + row, vy + row)) continue;
         double *px, *py;
         size_t nk;
         int clipped;
