@@ -8,6 +8,10 @@
  * (i on the hull: the cell is unbounded) or a circumcentre outside the
  * domain is rebuilt instead as the domain cut by the bisector half-plane of
  * each Delaunay neighbour (cvt_clip), all relative to the generator.
+ * Generators numbered along a curve are walked in their own order
+ * (fill_direct); any other numbering is walked in the triangulation's
+ * insertion order, each cell written to its row laid out beforehand
+ * (fill_scattered).  Both give the same cells, bit for bit.
  *
  * L-infinity cells live in cvt_cells_linf.c.
  */
