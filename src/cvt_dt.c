@@ -1338,9 +1338,10 @@ enum { FLIP_CAP = 24 };
 /* The flip state shared by the passes below: the finite triangles are
  * slots 0..nt-1 (ghosts after them); nflip counts the flips of each slot
  * (its low bits, LINF_COUNT), and flags the slots the global pass has to
- * search (LINF_MARK, `marks` of them set so far, see linf_mark) and those
- * a search has seen (LINF_SEEN, see linf_inside). */
-enum { LINF_COUNT = 0x1f, LINF_MARK = 0x40, LINF_SEEN = 0x80 };
+ * search (LINF_MARK, `marks` of them set so far, see linf_mark), those
+ * ever marked, which the settling pass looks at (LINF_CAND, see
+ * linf_settle), and those a search has seen (LINF_SEEN, see linf_inside). */
+enum { LINF_COUNT = 0x1f, LINF_CAND = 0x20, LINF_MARK = 0x40, LINF_SEEN = 0x80 };
 typedef struct linf_flip_state {
     size_t nt, budget, marks;
     uint8_t *nflip;
@@ -1353,7 +1354,7 @@ typedef struct linf_flip_state {
 static inline void linf_mark(linf_flip_state *fs, cvt_idx t)
 {
     if (!(fs->nflip[t] & LINF_MARK)) fs->marks++;
-    fs->nflip[t] |= LINF_MARK;
+    fs->nflip[t] |= LINF_MARK | LINF_CAND;
 }
 
 /* The in-square filter on the triangle in slot t and the vertex across its
@@ -1441,6 +1442,7 @@ static cvt_status linf_lawson(cvt_dt *dt, linf_flip_state *fs, size_t top)
 }
 
 static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs);
+static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs);
 
 static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
 {
@@ -1610,7 +1612,8 @@ static cvt_status linf_reach(cvt_dt *dt, linf_flip_state *fs, cvt_idx t,
  * uniform points it costs well under one per cent of the build.  It is a
  * repair, not a proof: on such vertical-line sets of thousands of points
  * some triangles stay, where flips cycle through quadrilaterals with three
- * points on one line. */
+ * points on one line; the settling pass after it (linf_settle) takes
+ * those. */
 enum { LINF_ROUNDS = 8 };
 
 static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
@@ -1642,6 +1645,262 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
             CVT_TRY(linf_lawson(dt, fs, top));
         }
     }
+    return linf_settle(dt, fs);
+}
+
+/* The settling pass, after the global one.  The passes above are guided
+ * by the in-square test, which is not a lifting, and on sets with many
+ * shared coordinates they stall with triangles whose region holds a vertex
+ * strictly inside.  The typical case: two lines y = y0 and y = y1 with
+ * many points each, and the strip between them triangulated "sheared":
+ * every edge across the strip runs from a point of one line to a point of
+ * the other far to the side, so that every triangle is a sliver whose
+ * square (side the sliver's width, more than the strip's height) reaches
+ * over the next points of the lines; or one point of y0 joined to a long
+ * run of points of y1 by a fan.  No flip inside a fan is possible (three of
+ * the four points are on one line), and a flip elsewhere trades one such
+ * sliver for another that the in-square test likes no better, so Lawson
+ * flips do not move, and the global pass (one vertex brought next to one
+ * triangle) does not either: the strip has to be un-sheared step by step,
+ * from the ends of the sheared part.
+ * This pass is guided by the property itself.  A triangle is bad when none
+ * of its vertices is on the hull, it has a circumsquare (unique or
+ * sliding) and some vertex lies strictly inside its conflict region
+ * (exact, and found by an exhaustive search: linf_holds); whether it is bad
+ * depends on its three vertices only, never on the rest of the
+ * triangulation.  The potential is the sum over the bad triangles of the
+ * side of their smallest square.  A move is a sequence of up to LINF_DEPTH
+ * flips starting at an edge of a bad triangle, each at an outer edge of
+ * the two triangles the one before made; it is kept when it lowers the
+ * potential (by more than rounding could account for: the sums compared
+ * are of at most 2 LINF_DEPTH terms) and undone otherwise.  Every kept move
+ * lowers the potential, so the pass cannot cycle and ends, whatever the
+ * order of work (within the flip budget as well).  In a sheared strip the
+ * flip at the end of the sheared part lowers the widths of the two
+ * triangles it replaces, so the shear is undone one flip at a time.
+ * Candidates: the slots linf_mark ever flagged (LINF_CAND), on a list,
+ * and the slots of the triangles a kept move makes.  On uniform points
+ * nearly every candidate is good at once: one search each. */
+enum { LINF_DEPTH = 3 };
+
+typedef struct linf_settle_state {
+    linf_flip_state *fs;
+    uint8_t *hull; /* hull[v]: v is on the hull */
+    size_t work;   /* the candidates: dt->stack[0..work) */
+} linf_settle_state;
+
+/* Does a vertex lie strictly inside the conflict region of the finite
+ * triangle t (cvt_insquare_strict)?  *holds = -1: t has no circumsquare.
+ * The search visits every finite triangle that meets the region's box: the
+ * box meets the hull in a convex set, so those triangles are connected
+ * across edges that meet the box.  The box's sides are rounded, and taken
+ * with a margin that covers the rounding; the exact test decides each
+ * vertex.  The queue is dt->stack above the candidates; the slots visited
+ * carry LINF_SEEN meanwhile. */
+static cvt_status linf_holds(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int *holds)
+{
+    const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+    cvt_idx a = v[0], b = v[1], c = v[2];
+    const double *pa = P(dt, a), *pb = P(dt, b), *pc = P(dt, c);
+    double cx, cy, h, lx, ly;
+    int kind = cvt_linf_circumsquare(pa, pb, pc, &cx, &cy, &h);
+    *holds = -1;
+    if (kind == 0) return CVT_OK;
+    *holds = 0;
+    if (kind == 1) {
+        lx = ly = h;
+    } else { /* sliding: the common rectangle, the bounding box */
+        double box[4];
+        cvt_insquare_box(pa, pb, pc, box);
+        cx = 0.5 * box[0] + 0.5 * box[1], lx = 0.5 * box[1] - 0.5 * box[0];
+        cy = 0.5 * box[2] + 0.5 * box[3], ly = 0.5 * box[3] - 0.5 * box[2];
+    }
+    double tol = 0x1p-40 * (fabs(cx) + fabs(cy) + h);
+    double x0 = cx - lx - tol, x1 = cx + lx + tol, y0 = cy - ly - tol, y1 = cy + ly + tol;
+    uint8_t *nflip = ss->fs->nflip;
+    size_t nt = ss->fs->nt, base = ss->work, end = base;
+    if (end + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
+    dt->stack[end++] = t;
+    nflip[t] |= LINF_SEEN;
+    for (size_t k = base; k < end && !*holds; k++) {
+        cvt_idx s = dt->stack[k];
+        const cvt_idx *w = dt->tri_v + 3 * (size_t)s;
+        for (int i = 0; i < 3; i++) {
+            cvt_idx u = w[i];
+            const double *pu = P(dt, u);
+            if (u == a || u == b || u == c || pu[0] <= x0 || pu[0] >= x1 || pu[1] <= y0 ||
+                pu[1] >= y1)
+                continue;
+            if (cvt_insquare_strict(pa, pb, pc, pu) > 0) {
+                *holds = 1;
+                break;
+            }
+        }
+        for (int i = 0; i < 3 && !*holds; i++) {
+            cvt_idx nb = dt->tri_adj[3 * (size_t)s + i];
+            if ((size_t)nb >= nt || (nflip[nb] & LINF_SEEN)) continue;
+            const double *e0 = P(dt, w[NXT(i)]), *e1 = P(dt, w[PRV(i)]);
+            if (max_d(e0[0], e1[0]) <= x0 || min_d(e0[0], e1[0]) >= x1 ||
+                max_d(e0[1], e1[1]) <= y0 || min_d(e0[1], e1[1]) >= y1)
+                continue;
+            if (end + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
+            nflip[nb] |= LINF_SEEN;
+            dt->stack[end++] = nb;
+        }
+    }
+    for (size_t k = base; k < end; k++) nflip[dt->stack[k]] &= (uint8_t)~LINF_SEEN;
+    return CVT_OK;
+}
+
+/* The cost of the finite triangle t in the potential: 0 unless it is bad,
+ * else the side of its smallest square (rounded; only compared). */
+static cvt_status linf_cost(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, double *cost)
+{
+    const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+    *cost = 0.0;
+    if (ss->hull[v[0]] | ss->hull[v[1]] | ss->hull[v[2]]) return CVT_OK;
+    int holds;
+    CVT_TRY(linf_holds(dt, ss, t, &holds));
+    if (holds > 0) {
+        double box[4];
+        cvt_insquare_box(P(dt, v[0]), P(dt, v[1]), P(dt, v[2]), box);
+        *cost = max_d(box[1] - box[0], box[3] - box[2]);
+    }
+    return CVT_OK;
+}
+
+/* Puts slot t on the list of candidates, once. */
+static cvt_status linf_candidate(cvt_dt *dt, linf_settle_state *ss, cvt_idx t)
+{
+    uint8_t *nflip = ss->fs->nflip;
+    if (nflip[t] & LINF_CAND) return CVT_OK;
+    if (ss->work + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
+    nflip[t] |= LINF_CAND;
+    dt->stack[ss->work++] = t;
+    return CVT_OK;
+}
+
+/* Can edge i of the finite triangle t be flipped: a finite triangle across
+ * and a strictly convex quadrilateral? */
+static int linf_can_flip(cvt_dt *dt, size_t nt, cvt_idx t, int i)
+{
+    cvt_idx n = dt->tri_adj[3 * (size_t)t + i];
+    if ((size_t)n >= nt) return 0;
+    const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+    cvt_idx d = dt->tri_v[3 * (size_t)n + back_index(dt, n, t)];
+    const double *pa = P(dt, v[i]), *pb = P(dt, v[NXT(i)]), *pc = P(dt, v[PRV(i)]),
+                 *pd = P(dt, d);
+    return cvt_orient2d(pa, pb, pd, &dt->stats.pred) > 0 &&
+           cvt_orient2d(pa, pd, pc, &dt->stats.pred) > 0;
+}
+
+/* Two slots as they were before a flip, for linf_restore. */
+typedef struct linf_saved {
+    cvt_idx s[2], v[6], a[6];
+} linf_saved;
+
+static void linf_save(const cvt_dt *dt, cvt_idx t, cvt_idx n, linf_saved *sv)
+{
+    sv->s[0] = t, sv->s[1] = n;
+    for (int k = 0; k < 2; k++)
+        for (int e = 0; e < 3; e++) {
+            sv->v[3 * k + e] = dt->tri_v[3 * (size_t)sv->s[k] + e];
+            sv->a[3 * k + e] = dt->tri_adj[3 * (size_t)sv->s[k] + e];
+        }
+}
+
+/* Undoes a flip of the two slots saved exactly (a flip back would swap
+ * the slots' triangles): the same triangles in the same slots in the same
+ * local order, and the outer neighbours pointing back at them. */
+static void linf_restore(cvt_dt *dt, const linf_saved *sv)
+{
+    for (int k = 0; k < 2; k++)
+        for (int e = 0; e < 3; e++) {
+            dt->tri_v[3 * (size_t)sv->s[k] + e] = sv->v[3 * k + e];
+            dt->tri_adj[3 * (size_t)sv->s[k] + e] = sv->a[3 * k + e];
+        }
+    for (int k = 0; k < 2; k++) {
+        cvt_idx t = sv->s[k];
+        const cvt_idx *v = sv->v + 3 * k;
+        for (int e = 0; e < 3; e++) {
+            dt->vert_tri[v[e]] = t;
+            cvt_idx o = sv->a[3 * k + e];
+            if (o == sv->s[0] || o == sv->s[1]) continue;
+            cvt_idx *ov = dt->tri_v + 3 * (size_t)o, *oa = dt->tri_adj + 3 * (size_t)o;
+            for (int j = 0; j < 3; j++)
+                if (ov[NXT(j)] == v[PRV(e)] && ov[PRV(j)] == v[NXT(e)]) oa[j] = t;
+        }
+    }
+}
+
+/* A move (see above): flips edge i of t, then, with depth > 1 left, tries
+ * each outer edge of the two new triangles in turn.  `before` and `after`
+ * sum the costs of the triangles the flips so far took away and made (a
+ * triangle made and flipped again counts on both sides, which cancels).
+ * Keeps the sequence (*kept) when the potential falls, and puts the new
+ * triangles on the list; else undoes the flip. */
+static cvt_status linf_move(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int i,
+                            double before, double after, int depth, int *kept)
+{
+    linf_flip_state *fs = ss->fs;
+    *kept = 0;
+    if (!fs->budget || !linf_can_flip(dt, fs->nt, t, i)) return CVT_OK;
+    cvt_idx n = dt->tri_adj[3 * (size_t)t + i];
+    double b0, b1, c0, c1;
+    CVT_TRY(linf_cost(dt, ss, t, &b0));
+    CVT_TRY(linf_cost(dt, ss, n, &b1));
+    linf_saved sv;
+    linf_save(dt, t, n, &sv);
+    flip(dt, t, i); /* t = (a, b, d), n = (a, d, c) */
+    dt->stats.flips++;
+    fs->budget--;
+    CVT_TRY(linf_cost(dt, ss, t, &c0));
+    CVT_TRY(linf_cost(dt, ss, n, &c1));
+    before += b0 + b1, after += c0 + c1;
+    if (after < before * (1.0 - 0x1p-30)) {
+        *kept = 1;
+    } else if (depth > 1) {
+        /* the outer edges: t's local 0 and 2, n's local 0 and 1 */
+        const cvt_idx qs[4] = {t, t, n, n};
+        const int es[4] = {0, 2, 0, 1};
+        for (int k = 0; k < 4 && !*kept; k++)
+            CVT_TRY(linf_move(dt, ss, qs[k], es[k], before, after, depth - 1, kept));
+    }
+    if (*kept) {
+        CVT_TRY(linf_candidate(dt, ss, t));
+        return linf_candidate(dt, ss, n);
+    }
+    linf_restore(dt, &sv);
+    return CVT_OK;
+}
+
+static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
+{
+    size_t nt = fs->nt, total = dt->n_tri + dt->n_ghost, n = dt->n_points;
+    /* the hull flags, one byte a vertex, after the flip counts in first_of
+     * (4 (n + 1) bytes) */
+    CVT_ASSERT(nt + n + 1 <= 4 * (n + 1));
+    linf_settle_state ss = {fs, fs->nflip + nt, 0};
+    memset(ss.hull, 0, n + 1);
+    for (size_t g = nt; g < total; g++)
+        ss.hull[dt->tri_v[3 * g]] = ss.hull[dt->tri_v[3 * g + 1]] = 1;
+    /* the slots flagged so far go on the list (first clearing the flag
+     * that linf_candidate sets) */
+    for (size_t t = 0; t < nt; t++) {
+        if (!(fs->nflip[t] & LINF_CAND)) continue;
+        fs->nflip[t] &= (uint8_t)~LINF_CAND;
+        CVT_TRY(linf_candidate(dt, &ss, (cvt_idx)t));
+    }
+    while (ss.work && fs->budget) {
+        cvt_idx t = dt->stack[--ss.work];
+        fs->nflip[t] &= (uint8_t)~LINF_CAND;
+        double cost;
+        CVT_TRY(linf_cost(dt, &ss, t, &cost));
+        int kept = 0;
+        for (int i = 0; i < 3 && cost > 0 && !kept; i++)
+            CVT_TRY(linf_move(dt, &ss, t, i, 0.0, 0.0, LINF_DEPTH, &kept));
+    }
+    for (size_t k = 0; k < ss.work; k++) fs->nflip[dt->stack[k]] &= (uint8_t)~LINF_CAND;
     return CVT_OK;
 }
 
