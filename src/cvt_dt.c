@@ -1678,29 +1678,35 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
  * order of work (within the flip budget as well).  In a sheared strip the
  * flip at the end of the sheared part lowers the widths of the two
  * triangles it replaces, so the shear is undone one flip at a time.
- * Candidates: the slots linf_mark ever flagged (LINF_CAND), on a list,
- * and the slots of the triangles a kept move makes.  On uniform points
- * nearly every candidate is good at once: one search each. */
-enum { LINF_DEPTH = 3 };
+ * Where no such move helps (a fan whose far end needs an apex across the
+ * lines, many flips away), a bad triangle is replaced by force: see
+ * linf_force.  Candidates: the slots linf_mark ever flagged (LINF_CAND), on
+ * a list, and the slots of the triangles a kept move makes.  On uniform
+ * points nearly every candidate is good at once: one search each.  Bounds:
+ * the flip budget counts the flips kept; LINF_EFFORT flips a triangle
+ * (tried, undone ones included) for the whole pass. */
+enum { LINF_DEPTH = 3, LINF_EFFORT = 64 };
 
 typedef struct linf_settle_state {
     linf_flip_state *fs;
     uint8_t *hull; /* hull[v]: v is on the hull */
     size_t work;   /* the candidates: dt->stack[0..work) */
+    size_t effort; /* flips left to try, undone ones included */
 } linf_settle_state;
 
-/* Does a vertex lie strictly inside the conflict region of the finite
- * triangle t (cvt_insquare_strict)?  *holds = -1: t has no circumsquare.
+/* Does a vertex lie strictly inside the conflict region of the triangle
+ * (a, b, c) (cvt_insquare_strict)?  *holds = -1: it has no circumsquare.
+ * The search starts from the finite triangle t, which must meet the region
+ * (one of a, b and c is a vertex of t).
  * The search visits every finite triangle that meets the region's box: the
  * box meets the hull in a convex set, so those triangles are connected
  * across edges that meet the box.  The box's sides are rounded, and taken
  * with a margin that covers the rounding; the exact test decides each
  * vertex.  The queue is dt->stack above the candidates; the slots visited
  * carry LINF_SEEN meanwhile. */
-static cvt_status linf_holds(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int *holds)
+static cvt_status linf_holds_pts(cvt_dt *dt, linf_settle_state *ss, cvt_idx a, cvt_idx b,
+                                 cvt_idx c, cvt_idx t, int *holds)
 {
-    const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
-    cvt_idx a = v[0], b = v[1], c = v[2];
     const double *pa = P(dt, a), *pb = P(dt, b), *pc = P(dt, c);
     double cx, cy, h, lx, ly;
     int kind = cvt_linf_circumsquare(pa, pb, pc, &cx, &cy, &h);
@@ -1750,6 +1756,12 @@ static cvt_status linf_holds(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int *
     }
     for (size_t k = base; k < end; k++) nflip[dt->stack[k]] &= (uint8_t)~LINF_SEEN;
     return CVT_OK;
+}
+
+static cvt_status linf_holds(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int *holds)
+{
+    const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+    return linf_holds_pts(dt, ss, v[0], v[1], v[2], t, holds);
 }
 
 /* The cost of the finite triangle t in the potential: 0 unless it is bad,
@@ -1844,7 +1856,7 @@ static cvt_status linf_move(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int i,
 {
     linf_flip_state *fs = ss->fs;
     *kept = 0;
-    if (!fs->budget || !linf_can_flip(dt, fs->nt, t, i)) return CVT_OK;
+    if (!fs->budget || !ss->effort || !linf_can_flip(dt, fs->nt, t, i)) return CVT_OK;
     cvt_idx n = dt->tri_adj[3 * (size_t)t + i];
     double b0, b1, c0, c1;
     CVT_TRY(linf_cost(dt, ss, t, &b0));
@@ -1853,7 +1865,7 @@ static cvt_status linf_move(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int i,
     linf_save(dt, t, n, &sv);
     flip(dt, t, i); /* t = (a, b, d), n = (a, d, c) */
     dt->stats.flips++;
-    fs->budget--;
+    fs->budget--, ss->effort--;
     CVT_TRY(linf_cost(dt, ss, t, &c0));
     CVT_TRY(linf_cost(dt, ss, n, &c1));
     before += b0 + b1, after += c0 + c1;
@@ -1871,6 +1883,244 @@ static cvt_status linf_move(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int i,
         return linf_candidate(dt, ss, n);
     }
     linf_restore(dt, &sv);
+    fs->budget++; /* the budget counts the flips kept */
+    return CVT_OK;
+}
+
+/* The fallback of the settling pass, where no move lowers the potential:
+ * for an edge (a, b) of the bad triangle t, a triangle (a, b, p) on t's
+ * side that is not bad (a circumsquare and nothing strictly inside its
+ * region) is forced into the triangulation, by flipping the edges that
+ * cross (b, p) and then (p, a), or (a, p) and then (p, b) (Sloan's edge
+ * insertion: a crossing edge whose quadrilateral is strictly convex is
+ * flipped until none crosses; no vertex may lie on the segment).  The flips
+ * are journaled, kept when they lower the potential over the slots they
+ * touched, and undone otherwise.  The apexes p: the vertices on t's side
+ * in the box around (a, b) grown by the side of t's square (the apex of
+ * every smaller square through a and b lies there), tried in the order of
+ * their squares, smaller than t's.  At most LINF_FORCE flips a try,
+ * LINF_APEX apexes gathered and LINF_TRIES looked at, per edge. */
+enum { LINF_FORCE = 160, LINF_APEX = 256, LINF_TRIES = 64 };
+
+typedef struct linf_journal {
+    size_t n, nt;
+    linf_saved sv[LINF_FORCE];
+    cvt_idx touched[2 * LINF_FORCE];
+    double before; /* the cost of the touched slots' first triangles */
+} linf_journal;
+
+static cvt_status linf_touch(cvt_dt *dt, linf_settle_state *ss, linf_journal *jr, cvt_idx s)
+{
+    for (size_t k = 0; k < jr->nt; k++)
+        if (jr->touched[k] == s) return CVT_OK;
+    double c;
+    CVT_TRY(linf_cost(dt, ss, s, &c));
+    jr->before += c;
+    jr->touched[jr->nt++] = s;
+    return CVT_OK;
+}
+
+/* Makes (u, w) an edge; *ok = 0 when it cannot (a vertex on the segment,
+ * or the flip bound).  *ut: a slot at u, kept up to date. */
+static cvt_status linf_force_edge(cvt_dt *dt, linf_settle_state *ss, linf_journal *jr,
+                                  cvt_idx u, cvt_idx w, cvt_idx *ut, int *ok)
+{
+    const double *pu = P(dt, u), *pw = P(dt, w);
+    size_t nt = ss->fs->nt;
+    *ok = 0;
+    for (;;) {
+        /* the triangle at u whose angle holds the direction to w */
+        cvt_idx s = *ut;
+        int k = -1;
+        for (size_t steps = 0; steps < nt; steps++) {
+            if ((size_t)s >= nt) return CVT_OK;
+            const cvt_idx *v = dt->tri_v + 3 * (size_t)s;
+            k = v[0] == u ? 0 : v[1] == u ? 1 : 2;
+            cvt_idx v1 = v[NXT(k)], v2 = v[PRV(k)];
+            if (v1 == w || v2 == w) {
+                *ok = 1;
+                return CVT_OK;
+            }
+            int o1 = cvt_orient2d(pu, P(dt, v1), pw, &dt->stats.pred);
+            int o2 = cvt_orient2d(pu, P(dt, v2), pw, &dt->stats.pred);
+            if ((o1 == 0 && strictly_between(pu, pw, P(dt, v1))) ||
+                (o2 == 0 && strictly_between(pu, pw, P(dt, v2))))
+                return CVT_OK;
+            if (o1 >= 0 && o2 < 0) break;
+            s = dt->tri_adj[3 * (size_t)s + NXT(k)]; /* on around u */
+            if (s == *ut) return CVT_OK;
+        }
+        /* walk along the segment; flip the first crossing edge that can */
+        cvt_idx cs = s;
+        int ce = k, flipped = 0;
+        for (size_t steps = 0; steps < nt && !flipped; steps++) {
+            if (linf_can_flip(dt, nt, cs, ce)) {
+                if (jr->n == LINF_FORCE || !ss->fs->budget || !ss->effort) return CVT_OK;
+                cvt_idx n = dt->tri_adj[3 * (size_t)cs + ce];
+                CVT_TRY(linf_touch(dt, ss, jr, cs));
+                CVT_TRY(linf_touch(dt, ss, jr, n));
+                linf_save(dt, cs, n, &jr->sv[jr->n++]);
+                flip(dt, cs, ce);
+                dt->stats.flips++;
+                ss->fs->budget--, ss->effort--;
+                if (*ut == cs || *ut == n) {
+                    const cvt_idx *v = dt->tri_v + 3 * (size_t)cs;
+                    *ut = (v[0] == u || v[1] == u || v[2] == u) ? cs : n;
+                }
+                flipped = 1;
+                break;
+            }
+            cvt_idx n = dt->tri_adj[3 * (size_t)cs + ce];
+            if ((size_t)n >= nt) return CVT_OK;
+            int j = back_index(dt, n, cs);
+            const cvt_idx *nv = dt->tri_v + 3 * (size_t)n;
+            cvt_idx q = nv[j];
+            if (q == w) return CVT_OK; /* crossed only by edges that cannot flip */
+            int o = cvt_orient2d(pu, pw, P(dt, q), &dt->stats.pred);
+            if (o == 0) return CVT_OK;
+            /* n = (q, x, y) with the crossed edge x-y: leave through the
+             * edge between q and the vertex on the other side of the line */
+            cvt_idx x = nv[NXT(j)];
+            int ox = cvt_orient2d(pu, pw, P(dt, x), &dt->stats.pred);
+            cs = n;
+            ce = (ox > 0) == (o > 0) ? NXT(j) : PRV(j);
+        }
+        if (!flipped) return CVT_OK;
+    }
+}
+
+/* Undoes the journal's flips, last first. */
+static void linf_undo(cvt_dt *dt, linf_settle_state *ss, linf_journal *jr)
+{
+    ss->fs->budget += jr->n;
+    while (jr->n) linf_restore(dt, &jr->sv[--jr->n]);
+}
+
+/* The vertices on t's side of its edge i, in the box around the edge grown
+ * by s on every side (the triangles meeting it are searched as in
+ * linf_holds), at most LINF_APEX of them, into cand. */
+static cvt_status linf_apexes(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int i, double s,
+                              cvt_idx *cand, size_t *pnc)
+{
+    const cvt_idx *tv = dt->tri_v + 3 * (size_t)t;
+    cvt_idx a = tv[NXT(i)], b = tv[PRV(i)];
+    const double *pa = P(dt, a), *pb = P(dt, b);
+    double tol = 0x1p-40 * (fabs(pa[0]) + fabs(pa[1]) + s);
+    double x0 = min_d(pa[0], pb[0]) - s - tol, x1 = max_d(pa[0], pb[0]) + s + tol;
+    double y0 = min_d(pa[1], pb[1]) - s - tol, y1 = max_d(pa[1], pb[1]) + s + tol;
+    uint8_t *nflip = ss->fs->nflip;
+    size_t nt = ss->fs->nt, base = ss->work, end = base, nc = 0;
+    if (end + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
+    dt->stack[end++] = t;
+    nflip[t] |= LINF_SEEN;
+    for (size_t k = base; k < end && nc < LINF_APEX; k++) {
+        cvt_idx st = dt->stack[k];
+        const cvt_idx *w = dt->tri_v + 3 * (size_t)st;
+        for (int j = 0; j < 3 && nc < LINF_APEX; j++) {
+            cvt_idx u = w[j];
+            const double *pu = P(dt, u);
+            if (u == a || u == b || pu[0] <= x0 || pu[0] >= x1 || pu[1] <= y0 || pu[1] >= y1)
+                continue;
+            size_t q = 0;
+            while (q < nc && cand[q] != u) q++;
+            if (q == nc && cvt_orient2d(pa, pb, pu, &dt->stats.pred) > 0) cand[nc++] = u;
+        }
+        for (int j = 0; j < 3; j++) {
+            cvt_idx nb = dt->tri_adj[3 * (size_t)st + j];
+            if ((size_t)nb >= nt || (nflip[nb] & LINF_SEEN)) continue;
+            const double *e0 = P(dt, w[NXT(j)]), *e1 = P(dt, w[PRV(j)]);
+            if (max_d(e0[0], e1[0]) <= x0 || min_d(e0[0], e1[0]) >= x1 ||
+                max_d(e0[1], e1[1]) <= y0 || min_d(e0[1], e1[1]) >= y1)
+                continue;
+            if (end + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
+            nflip[nb] |= LINF_SEEN;
+            dt->stack[end++] = nb;
+        }
+    }
+    for (size_t k = base; k < end; k++) nflip[dt->stack[k]] &= (uint8_t)~LINF_SEEN;
+    *pnc = nc;
+    return CVT_OK;
+}
+
+/* Forces the triangle with the edge u-w of t and the apex p in: the
+ * edge u-p first (t is a slot at u), then p-w.  Keeps the flips when the
+ * potential falls over the slots they touched (*kept), else undoes them. */
+static cvt_status linf_force_tri(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, cvt_idx u,
+                                 cvt_idx w, cvt_idx p, int *kept)
+{
+    linf_journal jr;
+    jr.n = jr.nt = 0;
+    jr.before = 0.0;
+    cvt_idx ut = t;
+    int ok;
+    *kept = 0;
+    CVT_TRY(linf_force_edge(dt, ss, &jr, u, p, &ut, &ok));
+    if (ok) {
+        /* a slot at p: around u, to the edge u-p just made */
+        cvt_idx pt = ut;
+        for (size_t steps = 0; steps < ss->fs->nt; steps++) {
+            const cvt_idx *v = dt->tri_v + 3 * (size_t)pt;
+            if (v[0] == p || v[1] == p || v[2] == p) break;
+            int k = v[0] == u ? 0 : v[1] == u ? 1 : 2;
+            pt = dt->tri_adj[3 * (size_t)pt + NXT(k)];
+            if ((size_t)pt >= ss->fs->nt || pt == ut) {
+                ok = 0;
+                break;
+            }
+        }
+        if (ok) CVT_TRY(linf_force_edge(dt, ss, &jr, p, w, &pt, &ok));
+    }
+    double after = 0.0;
+    for (size_t k = 0; ok && k < jr.nt; k++) {
+        double c;
+        CVT_TRY(linf_cost(dt, ss, jr.touched[k], &c));
+        after += c;
+    }
+    if (ok && jr.n && after < jr.before * (1.0 - 0x1p-30)) {
+        for (size_t k = 0; k < jr.nt; k++) CVT_TRY(linf_candidate(dt, ss, jr.touched[k]));
+        *kept = 1;
+    } else {
+        linf_undo(dt, ss, &jr);
+    }
+    return CVT_OK;
+}
+
+static cvt_status linf_force(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int *kept)
+{
+    *kept = 0;
+    const cvt_idx *v0 = dt->tri_v + 3 * (size_t)t;
+    cvt_idx tv[3] = {v0[0], v0[1], v0[2]};
+    double box[4];
+    cvt_insquare_box(P(dt, tv[0]), P(dt, tv[1]), P(dt, tv[2]), box);
+    double s_t = max_d(box[1] - box[0], box[3] - box[2]);
+    cvt_idx cand[LINF_APEX];
+    double side[LINF_APEX];
+    for (int i = 0; i < 3 && !*kept; i++) {
+        cvt_idx a = tv[NXT(i)], b = tv[PRV(i)];
+        size_t nc;
+        CVT_TRY(linf_apexes(dt, ss, t, i, s_t, cand, &nc));
+        for (size_t q = 0; q < nc; q++) {
+            cvt_insquare_box(P(dt, a), P(dt, b), P(dt, cand[q]), box);
+            side[q] = max_d(box[1] - box[0], box[3] - box[2]);
+        }
+        /* the good apexes in the order of their squares, LINF_TRIES
+         * candidates looked at at most */
+        for (int tries = 0; tries < LINF_TRIES && nc && !*kept; tries++) {
+            size_t m = 0;
+            for (size_t q = 1; q < nc; q++)
+                if (side[q] < side[m] || (side[q] == side[m] && ID(dt, cand[q]) < ID(dt, cand[m])))
+                    m = q;
+            if (side[m] >= s_t) break;
+            cvt_idx best = cand[m];
+            cand[m] = cand[nc - 1], side[m] = side[nc - 1], nc--;
+            int holds;
+            CVT_TRY(linf_holds_pts(dt, ss, a, b, best, t, &holds));
+            if (holds != 0) continue;
+            /* b-p then p-a, or the other way round */
+            CVT_TRY(linf_force_tri(dt, ss, t, b, a, best, kept));
+            if (!*kept) CVT_TRY(linf_force_tri(dt, ss, t, a, b, best, kept));
+        }
+    }
     return CVT_OK;
 }
 
@@ -1880,7 +2130,7 @@ static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
     /* the hull flags, one byte a vertex, after the flip counts in first_of
      * (4 (n + 1) bytes) */
     CVT_ASSERT(nt + n + 1 <= 4 * (n + 1));
-    linf_settle_state ss = {fs, fs->nflip + nt, 0};
+    linf_settle_state ss = {fs, fs->nflip + nt, 0, LINF_EFFORT * nt + 100000};
     memset(ss.hull, 0, n + 1);
     for (size_t g = nt; g < total; g++)
         ss.hull[dt->tri_v[3 * g]] = ss.hull[dt->tri_v[3 * g + 1]] = 1;
@@ -1891,7 +2141,7 @@ static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
         fs->nflip[t] &= (uint8_t)~LINF_CAND;
         CVT_TRY(linf_candidate(dt, &ss, (cvt_idx)t));
     }
-    while (ss.work && fs->budget) {
+    while (ss.work && fs->budget && ss.effort) {
         cvt_idx t = dt->stack[--ss.work];
         fs->nflip[t] &= (uint8_t)~LINF_CAND;
         double cost;
@@ -1899,6 +2149,7 @@ static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
         int kept = 0;
         for (int i = 0; i < 3 && cost > 0 && !kept; i++)
             CVT_TRY(linf_move(dt, &ss, t, i, 0.0, 0.0, LINF_DEPTH, &kept));
+        if (cost > 0 && !kept) CVT_TRY(linf_force(dt, &ss, t, &kept));
     }
     for (size_t k = 0; k < ss.work; k++) fs->nflip[dt->stack[k]] &= (uint8_t)~LINF_CAND;
     return CVT_OK;

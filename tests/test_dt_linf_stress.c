@@ -18,14 +18,9 @@
  * triangulation must also pass cvt_dt_check (counter-clockwise, symmetric
  * adjacency, Euler, convex hull), and two builds of one set agree.
  *
- * Known failures (the table `known` below): two of the sets with points on
- * vertical and horizontal lines at once keep a few triangles holding a
- * point, at the end of long fans from one point of a line to a run of
- * points on a line across it, where every flip sequence of the settling
- * pass (cvt_dt.c, linf_settle) that shortens the fan first makes wider bad
- * triangles.  For those the test holds the count to the figure in the
- * table (a ratchet: lower it when the construction improves); every other
- * set must have none. */
+ * Before the settling pass of the triangulation (cvt_dt.c, linf_settle),
+ * 7 of these 64 sets kept 300 such triangles in all, in sheared strips and
+ * fans between lines; it must leave none. */
 #include "cvt_dt.h"
 #include "cvt_pred.h"
 #include "harness.h"
@@ -137,24 +132,9 @@ static void make_set(int kind, uint64_t seed, size_t n, double *xy)
 
 enum { SETS_PER_KIND = 8 };
 
-/* Sets that still keep bad triangles (see the opening comment), and how
- * many at most. */
-static const struct {
-    int kind, seed, turn;
-    size_t bad;
-} known[] = {{KIND_BOTH, 5, 0, 2}, {KIND_BOTH, 8, 1, 11}};
-
-static size_t known_bad(int kind, int seed, int turn)
-{
-    for (size_t k = 0; k < sizeof known / sizeof known[0]; k++)
-        if (known[k].kind == kind && known[k].seed == seed && known[k].turn == turn)
-            return known[k].bad;
-    return 0;
-}
-
 static void test_stress(void)
 {
-    size_t total = 0, sets = 0, failing = 0, over = 0;
+    size_t total = 0, sets = 0, failing = 0;
     size_t per_kind[N_KINDS][2] = {{0}};
     for (int kind = 0; kind < N_KINDS; kind++)
         for (int seed = 1; seed <= SETS_PER_KIND; seed++)
@@ -179,13 +159,10 @@ static void test_stress(void)
                     char why[256] = "";
                     cvt_status c = cvt_dt_check(&dt, why, sizeof why);
                     CHECK_MSG(c == CVT_OK, "%s: %s", name, why);
-                    size_t bad = holding(&dt, name, xy, n), allowed = known_bad(kind, seed, turn);
+                    size_t bad = holding(&dt, name, xy, n);
                     total += bad, sets++;
                     failing += bad != 0;
                     per_kind[kind][turn] += bad;
-                    CHECK_MSG(bad <= allowed, "%s: %zu triangles hold a point strictly inside "
-                              "their conflict region (at most %zu allowed)", name, bad, allowed);
-                    over += bad > allowed;
                     CHECK_OK(cvt_dt_build(&dt2, xy, n));
                     CHECK_MSG(dt.n_tri == dt2.n_tri &&
                                   memcmp(dt.tri_v, dt2.tri_v,
@@ -199,9 +176,9 @@ static void test_stress(void)
     for (int kind = 0; kind < N_KINDS; kind++)
         fprintf(stderr, "  %s: %zu triangles hold a point (%zu turned)\n", kind_name[kind],
                 per_kind[kind][0], per_kind[kind][1]);
-    fprintf(stderr, "  %zu triangles in %zu of %zu sets hold a point strictly inside their "
-            "conflict region; %zu sets over their allowance\n", total, failing, sets, over);
     CHECK(sets == (size_t)N_KINDS * SETS_PER_KIND * 2);
+    CHECK_MSG(total == 0, "%zu triangles in %zu of %zu sets hold a point strictly inside "
+              "their conflict region", total, failing, sets);
 }
 
 int main(void)
