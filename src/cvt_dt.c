@@ -1684,7 +1684,11 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
  * a list, and the slots of the triangles a kept move makes.  On uniform
  * points nearly every candidate is good at once: one search each.  Bounds:
  * the flip budget counts the flips kept; LINF_EFFORT flips a triangle
- * (tried, undone ones included) for the whole pass. */
+ * (tried, undone ones included) for the whole pass.  Not a proof either:
+ * with thousands of points on four vertical and four horizontal lines at
+ * the same four coordinates, a few sets in twenty keep bad triangles (some
+ * go with a larger effort, at several times the cost), and such sets take
+ * about a second each here. */
 enum { LINF_DEPTH = 3, LINF_EFFORT = 64 };
 
 typedef struct linf_settle_state {
