@@ -1358,9 +1358,10 @@ enum { FLIP_CAP = 24 };
 /* The flip state shared by the passes below: the finite triangles are
  * slots 0..nt-1 (ghosts after them); nflip counts the flips of each slot
  * (its low bits, LINF_COUNT), and flags the slots the global pass has to
- * search (LINF_MARK, `marks` of them set so far, see linf_mark) and those
- * a search has seen (LINF_SEEN, see linf_inside). */
-enum { LINF_COUNT = 0x1f, LINF_MARK = 0x40, LINF_SEEN = 0x80 };
+ * search (LINF_MARK, `marks` of them set so far, see linf_mark), those
+ * ever marked, which the settling pass looks at (LINF_CAND, see
+ * linf_settle), and those a search has seen (LINF_SEEN, see linf_inside). */
+enum { LINF_COUNT = 0x1f, LINF_CAND = 0x20, LINF_MARK = 0x40, LINF_SEEN = 0x80 };
 typedef struct linf_flip_state {
     size_t nt, budget, marks;
     uint8_t *nflip;
@@ -1373,7 +1374,7 @@ typedef struct linf_flip_state {
 static inline void linf_mark(linf_flip_state *fs, cvt_idx t)
 {
     if (!(fs->nflip[t] & LINF_MARK)) fs->marks++;
-    fs->nflip[t] |= LINF_MARK;
+    fs->nflip[t] |= LINF_MARK | LINF_CAND;
 }
 
 /* The in-square filter on the triangle in slot t and the vertex across its
@@ -1461,6 +1462,7 @@ static cvt_status linf_lawson(cvt_dt *dt, linf_flip_state *fs, size_t top)
 }
 
 static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs);
+static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs);
 
 static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
 {
@@ -1638,7 +1640,8 @@ static cvt_status linf_reach(cvt_dt *dt, linf_flip_state *fs, cvt_idx t,
  * uniform points it costs well under one per cent of the build.  It is a
  * repair, not a proof: on such vertical-line sets of thousands of points
  * some triangles stay, where flips cycle through quadrilaterals with three
- * points on one line. */
+ * points on one line; the settling pass after it (linf_settle) takes
+ * those. */
 enum { LINF_ROUNDS = 8 };
 
 static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
@@ -1670,6 +1673,517 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
             CVT_TRY(linf_lawson(dt, fs, top));
         }
     }
+    return linf_settle(dt, fs);
+}
+
+/* The settling pass, after the global one.  The passes above are guided
+ * by the in-square test, which is not a lifting, and on sets with many
+ * shared coordinates they stall with triangles whose region holds a vertex
+ * strictly inside.  The typical case: two lines y = y0 and y = y1 with
+ * many points each, and the strip between them triangulated "sheared":
+ * every edge across the strip runs from a point of one line to a point of
+ * the other far to the side, so that every triangle is a sliver whose
+ * square (side the sliver's width, more than the strip's height) reaches
+ * over the next points of the lines; or one point of y0 joined to a long
+ * run of points of y1 by a fan.  No flip inside a fan is possible (three of
+ * the four points are on one line), and a flip elsewhere trades one such
+ * sliver for another that the in-square test likes no better, so Lawson
+ * flips do not move, and the global pass (one vertex brought next to one
+ * triangle) does not either: the strip has to be un-sheared step by step,
+ * from the ends of the sheared part.
+ * This pass is guided by the property itself.  A triangle is bad when none
+ * of its vertices is on the hull, it has a circumsquare (unique or
+ * sliding) and some vertex lies strictly inside its conflict region
+ * (exact, and found by an exhaustive search: linf_holds); whether it is bad
+ * depends on its three vertices only, never on the rest of the
+ * triangulation.  The potential is the sum over the bad triangles of the
+ * side of their smallest square.  A move is a sequence of up to LINF_DEPTH
+ * flips starting at an edge of a bad triangle, each at an outer edge of
+ * the two triangles the one before made; it is kept when it lowers the
+ * potential (by more than rounding could account for: the sums compared
+ * are of at most 2 LINF_DEPTH terms) and undone otherwise.  Every kept move
+ * lowers the potential, so the pass cannot cycle and ends, whatever the
+ * order of work (within the flip budget as well).  In a sheared strip the
+ * flip at the end of the sheared part lowers the widths of the two
+ * triangles it replaces, so the shear is undone one flip at a time.
+ * Where no such move helps (a fan whose far end needs an apex across the
+ * lines, many flips away), a bad triangle is replaced by force: see
+ * linf_force.  Candidates: the slots linf_mark ever flagged (LINF_CAND), on
+ * a list, and the slots of the triangles a kept move makes.  On uniform
+ * points nearly every candidate is good at once: one search each.  Bounds:
+ * the flip budget counts the flips kept; LINF_EFFORT flips a triangle
+ * (tried, undone ones included) for the whole pass.  Not a proof either:
+ * with thousands of points on four vertical and four horizontal lines at
+ * the same four coordinates, a few sets in twenty keep bad triangles (some
+ * go with a larger effort, at several times the cost), and such sets take
+ * about a second each here. */
+enum { LINF_DEPTH = 3, LINF_EFFORT = 64 };
+
+typedef struct linf_settle_state {
+    linf_flip_state *fs;
+    uint8_t *hull; /* hull[v]: v is on the hull */
+    size_t work;   /* the candidates: dt->stack[0..work) */
+    size_t effort; /* flips left to try, undone ones included */
+} linf_settle_state;
+
+/* Does a vertex lie strictly inside the conflict region of the triangle
+ * (a, b, c) (cvt_insquare_strict)?  *holds = -1: it has no circumsquare.
+ * The search starts from the finite triangle t, which must meet the region
+ * (one of a, b and c is a vertex of t).
+ * The search visits every finite triangle that meets the region's box: the
+ * box meets the hull in a convex set, so those triangles are connected
+ * across edges that meet the box.  The box's sides are rounded, and taken
+ * with a margin that covers the rounding; the exact test decides each
+ * vertex.  The queue is dt->stack above the candidates; the slots visited
+ * carry LINF_SEEN meanwhile. */
+static cvt_status linf_holds_pts(cvt_dt *dt, linf_settle_state *ss, cvt_idx a, cvt_idx b,
+                                 cvt_idx c, cvt_idx t, int *holds)
+{
+    const double *pa = P(dt, a), *pb = P(dt, b), *pc = P(dt, c);
+    double cx, cy, h, lx, ly;
+    int kind = cvt_linf_circumsquare(pa, pb, pc, &cx, &cy, &h);
+    *holds = -1;
+    if (kind == 0) return CVT_OK;
+    *holds = 0;
+    if (kind == 1) {
+        lx = ly = h;
+    } else { /* sliding: the common rectangle, the bounding box */
+        double box[4];
+        cvt_insquare_box(pa, pb, pc, box);
+        cx = 0.5 * box[0] + 0.5 * box[1], lx = 0.5 * box[1] - 0.5 * box[0];
+        cy = 0.5 * box[2] + 0.5 * box[3], ly = 0.5 * box[3] - 0.5 * box[2];
+    }
+    double tol = 0x1p-40 * (fabs(cx) + fabs(cy) + h);
+    double x0 = cx - lx - tol, x1 = cx + lx + tol, y0 = cy - ly - tol, y1 = cy + ly + tol;
+    uint8_t *nflip = ss->fs->nflip;
+    size_t nt = ss->fs->nt, base = ss->work, end = base;
+    if (end + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
+    dt->stack[end++] = t;
+    nflip[t] |= LINF_SEEN;
+    for (size_t k = base; k < end && !*holds; k++) {
+        cvt_idx s = dt->stack[k];
+        const cvt_idx *w = dt->tri_v + 3 * (size_t)s;
+        for (int i = 0; i < 3; i++) {
+            cvt_idx u = w[i];
+            const double *pu = P(dt, u);
+            if (u == a || u == b || u == c || pu[0] <= x0 || pu[0] >= x1 || pu[1] <= y0 ||
+                pu[1] >= y1)
+                continue;
+            if (cvt_insquare_strict(pa, pb, pc, pu) > 0) {
+                *holds = 1;
+                break;
+            }
+        }
+        for (int i = 0; i < 3 && !*holds; i++) {
+            cvt_idx nb = dt->tri_adj[3 * (size_t)s + i];
+            if ((size_t)nb >= nt || (nflip[nb] & LINF_SEEN)) continue;
+            const double *e0 = P(dt, w[NXT(i)]), *e1 = P(dt, w[PRV(i)]);
+            if (max_d(e0[0], e1[0]) <= x0 || min_d(e0[0], e1[0]) >= x1 ||
+                max_d(e0[1], e1[1]) <= y0 || min_d(e0[1], e1[1]) >= y1)
+                continue;
+            if (end + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
+            nflip[nb] |= LINF_SEEN;
+            dt->stack[end++] = nb;
+        }
+    }
+    for (size_t k = base; k < end; k++) nflip[dt->stack[k]] &= (uint8_t)~LINF_SEEN;
+    return CVT_OK;
+}
+
+static cvt_status linf_holds(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int *holds)
+{
+    const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+    return linf_holds_pts(dt, ss, v[0], v[1], v[2], t, holds);
+}
+
+/* The cost of the finite triangle t in the potential: 0 unless it is bad,
+ * else the side of its smallest square (rounded; only compared). */
+static cvt_status linf_cost(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, double *cost)
+{
+    const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+    *cost = 0.0;
+    if (ss->hull[v[0]] | ss->hull[v[1]] | ss->hull[v[2]]) return CVT_OK;
+    int holds;
+    CVT_TRY(linf_holds(dt, ss, t, &holds));
+    if (holds > 0) {
+        double box[4];
+        cvt_insquare_box(P(dt, v[0]), P(dt, v[1]), P(dt, v[2]), box);
+        *cost = max_d(box[1] - box[0], box[3] - box[2]);
+    }
+    return CVT_OK;
+}
+
+/* Puts slot t on the list of candidates, once. */
+static cvt_status linf_candidate(cvt_dt *dt, linf_settle_state *ss, cvt_idx t)
+{
+    uint8_t *nflip = ss->fs->nflip;
+    if (nflip[t] & LINF_CAND) return CVT_OK;
+    if (ss->work + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
+    nflip[t] |= LINF_CAND;
+    dt->stack[ss->work++] = t;
+    return CVT_OK;
+}
+
+/* Can edge i of the finite triangle t be flipped: a finite triangle across
+ * and a strictly convex quadrilateral? */
+static int linf_can_flip(cvt_dt *dt, size_t nt, cvt_idx t, int i)
+{
+    cvt_idx n = dt->tri_adj[3 * (size_t)t + i];
+    if ((size_t)n >= nt) return 0;
+    const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+    cvt_idx d = dt->tri_v[3 * (size_t)n + back_index(dt, n, t)];
+    const double *pa = P(dt, v[i]), *pb = P(dt, v[NXT(i)]), *pc = P(dt, v[PRV(i)]),
+                 *pd = P(dt, d);
+    return cvt_orient2d(pa, pb, pd, &dt->stats.pred) > 0 &&
+           cvt_orient2d(pa, pd, pc, &dt->stats.pred) > 0;
+}
+
+/* Two slots as they were before a flip, for linf_restore. */
+typedef struct linf_saved {
+    cvt_idx s[2], v[6], a[6];
+} linf_saved;
+
+static void linf_save(const cvt_dt *dt, cvt_idx t, cvt_idx n, linf_saved *sv)
+{
+    sv->s[0] = t, sv->s[1] = n;
+    for (int k = 0; k < 2; k++)
+        for (int e = 0; e < 3; e++) {
+            sv->v[3 * k + e] = dt->tri_v[3 * (size_t)sv->s[k] + e];
+            sv->a[3 * k + e] = dt->tri_adj[3 * (size_t)sv->s[k] + e];
+        }
+}
+
+/* Undoes a flip of the two slots saved exactly (a flip back would swap
+ * the slots' triangles): the same triangles in the same slots in the same
+ * local order, and the outer neighbours pointing back at them. */
+static void linf_restore(cvt_dt *dt, const linf_saved *sv)
+{
+    for (int k = 0; k < 2; k++)
+        for (int e = 0; e < 3; e++) {
+            dt->tri_v[3 * (size_t)sv->s[k] + e] = sv->v[3 * k + e];
+            dt->tri_adj[3 * (size_t)sv->s[k] + e] = sv->a[3 * k + e];
+        }
+    for (int k = 0; k < 2; k++) {
+        cvt_idx t = sv->s[k];
+        const cvt_idx *v = sv->v + 3 * k;
+        for (int e = 0; e < 3; e++) {
+            dt->vert_tri[v[e]] = t;
+            cvt_idx o = sv->a[3 * k + e];
+            if (o == sv->s[0] || o == sv->s[1]) continue;
+            cvt_idx *ov = dt->tri_v + 3 * (size_t)o, *oa = dt->tri_adj + 3 * (size_t)o;
+            for (int j = 0; j < 3; j++)
+                if (ov[NXT(j)] == v[PRV(e)] && ov[PRV(j)] == v[NXT(e)]) oa[j] = t;
+        }
+    }
+}
+
+/* A move (see above): flips edge i of t, then, with depth > 1 left, tries
+ * each outer edge of the two new triangles in turn.  `before` and `after`
+ * sum the costs of the triangles the flips so far took away and made (a
+ * triangle made and flipped again counts on both sides, which cancels).
+ * Keeps the sequence (*kept) when the potential falls, and puts the new
+ * triangles on the list; else undoes the flip. */
+static cvt_status linf_move(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int i,
+                            double before, double after, int depth, int *kept)
+{
+    linf_flip_state *fs = ss->fs;
+    *kept = 0;
+    if (!fs->budget || !ss->effort || !linf_can_flip(dt, fs->nt, t, i)) return CVT_OK;
+    cvt_idx n = dt->tri_adj[3 * (size_t)t + i];
+    double b0, b1, c0, c1;
+    CVT_TRY(linf_cost(dt, ss, t, &b0));
+    CVT_TRY(linf_cost(dt, ss, n, &b1));
+    linf_saved sv;
+    linf_save(dt, t, n, &sv);
+    flip(dt, t, i); /* t = (a, b, d), n = (a, d, c) */
+    dt->stats.flips++;
+    fs->budget--, ss->effort--;
+    CVT_TRY(linf_cost(dt, ss, t, &c0));
+    CVT_TRY(linf_cost(dt, ss, n, &c1));
+    before += b0 + b1, after += c0 + c1;
+    if (after < before * (1.0 - 0x1p-30)) {
+        *kept = 1;
+    } else if (depth > 1) {
+        /* the outer edges: t's local 0 and 2, n's local 0 and 1 */
+        const cvt_idx qs[4] = {t, t, n, n};
+        const int es[4] = {0, 2, 0, 1};
+        for (int k = 0; k < 4 && !*kept; k++)
+            CVT_TRY(linf_move(dt, ss, qs[k], es[k], before, after, depth - 1, kept));
+    }
+    if (*kept) {
+        CVT_TRY(linf_candidate(dt, ss, t));
+        return linf_candidate(dt, ss, n);
+    }
+    linf_restore(dt, &sv);
+    fs->budget++; /* the budget counts the flips kept */
+    return CVT_OK;
+}
+
+/* The fallback of the settling pass, where no move lowers the potential:
+ * for an edge (a, b) of the bad triangle t, a triangle (a, b, p) on t's
+ * side that is not bad (a circumsquare and nothing strictly inside its
+ * region) is forced into the triangulation, by flipping the edges that
+ * cross (b, p) and then (p, a), or (a, p) and then (p, b) (Sloan's edge
+ * insertion: a crossing edge whose quadrilateral is strictly convex is
+ * flipped until none crosses; no vertex may lie on the segment).  The flips
+ * are journaled, kept when they lower the potential over the slots they
+ * touched, and undone otherwise.  The apexes p: the vertices on t's side
+ * in the box around (a, b) grown by the side of t's square (the apex of
+ * every smaller square through a and b lies there), tried in the order of
+ * their squares, smaller than t's.  At most LINF_FORCE flips a try,
+ * LINF_APEX apexes gathered and LINF_TRIES looked at, per edge. */
+enum { LINF_FORCE = 160, LINF_APEX = 256, LINF_TRIES = 64 };
+
+typedef struct linf_journal {
+    size_t n, nt;
+    linf_saved sv[LINF_FORCE];
+    cvt_idx touched[2 * LINF_FORCE];
+    double before; /* the cost of the touched slots' first triangles */
+} linf_journal;
+
+static cvt_status linf_touch(cvt_dt *dt, linf_settle_state *ss, linf_journal *jr, cvt_idx s)
+{
+    for (size_t k = 0; k < jr->nt; k++)
+        if (jr->touched[k] == s) return CVT_OK;
+    double c;
+    CVT_TRY(linf_cost(dt, ss, s, &c));
+    jr->before += c;
+    jr->touched[jr->nt++] = s;
+    return CVT_OK;
+}
+
+/* Makes (u, w) an edge; *ok = 0 when it cannot (a vertex on the segment,
+ * or the flip bound).  *ut: a slot at u, kept up to date. */
+static cvt_status linf_force_edge(cvt_dt *dt, linf_settle_state *ss, linf_journal *jr,
+                                  cvt_idx u, cvt_idx w, cvt_idx *ut, int *ok)
+{
+    const double *pu = P(dt, u), *pw = P(dt, w);
+    size_t nt = ss->fs->nt;
+    *ok = 0;
+    for (;;) {
+        /* the triangle at u whose angle holds the direction to w */
+        cvt_idx s = *ut;
+        int k = -1;
+        for (size_t steps = 0; steps < nt; steps++) {
+            if ((size_t)s >= nt) return CVT_OK;
+            const cvt_idx *v = dt->tri_v + 3 * (size_t)s;
+            k = v[0] == u ? 0 : v[1] == u ? 1 : 2;
+            cvt_idx v1 = v[NXT(k)], v2 = v[PRV(k)];
+            if (v1 == w || v2 == w) {
+                *ok = 1;
+                return CVT_OK;
+            }
+            int o1 = cvt_orient2d(pu, P(dt, v1), pw, &dt->stats.pred);
+            int o2 = cvt_orient2d(pu, P(dt, v2), pw, &dt->stats.pred);
+            if ((o1 == 0 && strictly_between(pu, pw, P(dt, v1))) ||
+                (o2 == 0 && strictly_between(pu, pw, P(dt, v2))))
+                return CVT_OK;
+            if (o1 >= 0 && o2 < 0) break;
+            s = dt->tri_adj[3 * (size_t)s + NXT(k)]; /* on around u */
+            if (s == *ut) return CVT_OK;
+        }
+        /* walk along the segment; flip the first crossing edge that can */
+        cvt_idx cs = s;
+        int ce = k, flipped = 0;
+        for (size_t steps = 0; steps < nt && !flipped; steps++) {
+            if (linf_can_flip(dt, nt, cs, ce)) {
+                if (jr->n == LINF_FORCE || !ss->fs->budget || !ss->effort) return CVT_OK;
+                cvt_idx n = dt->tri_adj[3 * (size_t)cs + ce];
+                CVT_TRY(linf_touch(dt, ss, jr, cs));
+                CVT_TRY(linf_touch(dt, ss, jr, n));
+                linf_save(dt, cs, n, &jr->sv[jr->n++]);
+                flip(dt, cs, ce);
+                dt->stats.flips++;
+                ss->fs->budget--, ss->effort--;
+                if (*ut == cs || *ut == n) {
+                    const cvt_idx *v = dt->tri_v + 3 * (size_t)cs;
+                    *ut = (v[0] == u || v[1] == u || v[2] == u) ? cs : n;
+                }
+                flipped = 1;
+                break;
+            }
+            cvt_idx n = dt->tri_adj[3 * (size_t)cs + ce];
+            if ((size_t)n >= nt) return CVT_OK;
+            int j = back_index(dt, n, cs);
+            const cvt_idx *nv = dt->tri_v + 3 * (size_t)n;
+            cvt_idx q = nv[j];
+            if (q == w) return CVT_OK; /* crossed only by edges that cannot flip */
+            int o = cvt_orient2d(pu, pw, P(dt, q), &dt->stats.pred);
+            if (o == 0) return CVT_OK;
+            /* n = (q, x, y) with the crossed edge x-y: leave through the
+             * edge between q and the vertex on the other side of the line */
+            cvt_idx x = nv[NXT(j)];
+            int ox = cvt_orient2d(pu, pw, P(dt, x), &dt->stats.pred);
+            cs = n;
+            ce = (ox > 0) == (o > 0) ? NXT(j) : PRV(j);
+        }
+        if (!flipped) return CVT_OK;
+    }
+}
+
+/* Undoes the journal's flips, last first. */
+static void linf_undo(cvt_dt *dt, linf_settle_state *ss, linf_journal *jr)
+{
+    ss->fs->budget += jr->n;
+    while (jr->n) linf_restore(dt, &jr->sv[--jr->n]);
+}
+
+/* The vertices on t's side of its edge i, in the box around the edge grown
+ * by s on every side (the triangles meeting it are searched as in
+ * linf_holds), at most LINF_APEX of them, into cand. */
+static cvt_status linf_apexes(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int i, double s,
+                              cvt_idx *cand, size_t *pnc)
+{
+    const cvt_idx *tv = dt->tri_v + 3 * (size_t)t;
+    cvt_idx a = tv[NXT(i)], b = tv[PRV(i)];
+    const double *pa = P(dt, a), *pb = P(dt, b);
+    double tol = 0x1p-40 * (fabs(pa[0]) + fabs(pa[1]) + s);
+    double x0 = min_d(pa[0], pb[0]) - s - tol, x1 = max_d(pa[0], pb[0]) + s + tol;
+    double y0 = min_d(pa[1], pb[1]) - s - tol, y1 = max_d(pa[1], pb[1]) + s + tol;
+    uint8_t *nflip = ss->fs->nflip;
+    size_t nt = ss->fs->nt, base = ss->work, end = base, nc = 0;
+    if (end + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
+    dt->stack[end++] = t;
+    nflip[t] |= LINF_SEEN;
+    for (size_t k = base; k < end && nc < LINF_APEX; k++) {
+        cvt_idx st = dt->stack[k];
+        const cvt_idx *w = dt->tri_v + 3 * (size_t)st;
+        for (int j = 0; j < 3 && nc < LINF_APEX; j++) {
+            cvt_idx u = w[j];
+            const double *pu = P(dt, u);
+            if (u == a || u == b || pu[0] <= x0 || pu[0] >= x1 || pu[1] <= y0 || pu[1] >= y1)
+                continue;
+            size_t q = 0;
+            while (q < nc && cand[q] != u) q++;
+            if (q == nc && cvt_orient2d(pa, pb, pu, &dt->stats.pred) > 0) cand[nc++] = u;
+        }
+        for (int j = 0; j < 3; j++) {
+            cvt_idx nb = dt->tri_adj[3 * (size_t)st + j];
+            if ((size_t)nb >= nt || (nflip[nb] & LINF_SEEN)) continue;
+            const double *e0 = P(dt, w[NXT(j)]), *e1 = P(dt, w[PRV(j)]);
+            if (max_d(e0[0], e1[0]) <= x0 || min_d(e0[0], e1[0]) >= x1 ||
+                max_d(e0[1], e1[1]) <= y0 || min_d(e0[1], e1[1]) >= y1)
+                continue;
+            if (end + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
+            nflip[nb] |= LINF_SEEN;
+            dt->stack[end++] = nb;
+        }
+    }
+    for (size_t k = base; k < end; k++) nflip[dt->stack[k]] &= (uint8_t)~LINF_SEEN;
+    *pnc = nc;
+    return CVT_OK;
+}
+
+/* Forces the triangle with the edge u-w of t and the apex p in: the
+ * edge u-p first (t is a slot at u), then p-w.  Keeps the flips when the
+ * potential falls over the slots they touched (*kept), else undoes them. */
+static cvt_status linf_force_tri(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, cvt_idx u,
+                                 cvt_idx w, cvt_idx p, int *kept)
+{
+    linf_journal jr;
+    jr.n = jr.nt = 0;
+    jr.before = 0.0;
+    cvt_idx ut = t;
+    int ok;
+    *kept = 0;
+    CVT_TRY(linf_force_edge(dt, ss, &jr, u, p, &ut, &ok));
+    if (ok) {
+        /* a slot at p: around u, to the edge u-p just made */
+        cvt_idx pt = ut;
+        for (size_t steps = 0; steps < ss->fs->nt; steps++) {
+            const cvt_idx *v = dt->tri_v + 3 * (size_t)pt;
+            if (v[0] == p || v[1] == p || v[2] == p) break;
+            int k = v[0] == u ? 0 : v[1] == u ? 1 : 2;
+            pt = dt->tri_adj[3 * (size_t)pt + NXT(k)];
+            if ((size_t)pt >= ss->fs->nt || pt == ut) {
+                ok = 0;
+                break;
+            }
+        }
+        if (ok) CVT_TRY(linf_force_edge(dt, ss, &jr, p, w, &pt, &ok));
+    }
+    double after = 0.0;
+    for (size_t k = 0; ok && k < jr.nt; k++) {
+        double c;
+        CVT_TRY(linf_cost(dt, ss, jr.touched[k], &c));
+        after += c;
+    }
+    if (ok && jr.n && after < jr.before * (1.0 - 0x1p-30)) {
+        for (size_t k = 0; k < jr.nt; k++) CVT_TRY(linf_candidate(dt, ss, jr.touched[k]));
+        *kept = 1;
+    } else {
+        linf_undo(dt, ss, &jr);
+    }
+    return CVT_OK;
+}
+
+static cvt_status linf_force(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int *kept)
+{
+    *kept = 0;
+    const cvt_idx *v0 = dt->tri_v + 3 * (size_t)t;
+    cvt_idx tv[3] = {v0[0], v0[1], v0[2]};
+    double box[4];
+    cvt_insquare_box(P(dt, tv[0]), P(dt, tv[1]), P(dt, tv[2]), box);
+    double s_t = max_d(box[1] - box[0], box[3] - box[2]);
+    cvt_idx cand[LINF_APEX];
+    double side[LINF_APEX];
+    for (int i = 0; i < 3 && !*kept; i++) {
+        cvt_idx a = tv[NXT(i)], b = tv[PRV(i)];
+        size_t nc;
+        CVT_TRY(linf_apexes(dt, ss, t, i, s_t, cand, &nc));
+        for (size_t q = 0; q < nc; q++) {
+            cvt_insquare_box(P(dt, a), P(dt, b), P(dt, cand[q]), box);
+            side[q] = max_d(box[1] - box[0], box[3] - box[2]);
+        }
+        /* the good apexes in the order of their squares, LINF_TRIES
+         * candidates looked at at most */
+        for (int tries = 0; tries < LINF_TRIES && nc && !*kept; tries++) {
+            size_t m = 0;
+            for (size_t q = 1; q < nc; q++)
+                if (side[q] < side[m] || (side[q] == side[m] && ID(dt, cand[q]) < ID(dt, cand[m])))
+                    m = q;
+            if (side[m] >= s_t) break;
+            cvt_idx best = cand[m];
+            cand[m] = cand[nc - 1], side[m] = side[nc - 1], nc--;
+            int holds;
+            CVT_TRY(linf_holds_pts(dt, ss, a, b, best, t, &holds));
+            if (holds != 0) continue;
+            /* b-p then p-a, or the other way round */
+            CVT_TRY(linf_force_tri(dt, ss, t, b, a, best, kept));
+            if (!*kept) CVT_TRY(linf_force_tri(dt, ss, t, a, b, best, kept));
+        }
+    }
+    return CVT_OK;
+}
+
+static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
+{
+    size_t nt = fs->nt, total = dt->n_tri + dt->n_ghost, n = dt->n_points;
+    /* the hull flags, one byte a vertex, after the flip counts in first_of
+     * (4 (n + 1) bytes) */
+    CVT_ASSERT(nt + n + 1 <= 4 * (n + 1));
+    linf_settle_state ss = {fs, fs->nflip + nt, 0, LINF_EFFORT * nt + 100000};
+    memset(ss.hull, 0, n + 1);
+    for (size_t g = nt; g < total; g++)
+        ss.hull[dt->tri_v[3 * g]] = ss.hull[dt->tri_v[3 * g + 1]] = 1;
+    /* the slots flagged so far go on the list (first clearing the flag
+     * that linf_candidate sets) */
+    for (size_t t = 0; t < nt; t++) {
+        if (!(fs->nflip[t] & LINF_CAND)) continue;
+        fs->nflip[t] &= (uint8_t)~LINF_CAND;
+        CVT_TRY(linf_candidate(dt, &ss, (cvt_idx)t));
+    }
+    while (ss.work && fs->budget && ss.effort) {
+        cvt_idx t = dt->stack[--ss.work];
+        fs->nflip[t] &= (uint8_t)~LINF_CAND;
+        double cost;
+        CVT_TRY(linf_cost(dt, &ss, t, &cost));
+        int kept = 0;
+        for (int i = 0; i < 3 && cost > 0 && !kept; i++)
+            CVT_TRY(linf_move(dt, &ss, t, i, 0.0, 0.0, LINF_DEPTH, &kept));
+        if (cost > 0 && !kept) CVT_TRY(linf_force(dt, &ss, t, &kept));
+    }
+    for (size_t k = 0; k < ss.work; k++) fs->nflip[dt->stack[k]] &= (uint8_t)~LINF_CAND;
     return CVT_OK;
 }
 
