@@ -1716,7 +1716,21 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
  * with thousands of points on four vertical and four horizontal lines at
  * the same four coordinates, a few sets in twenty keep bad triangles (some
  * go with a larger effort, at several times the cost), and such sets take
- * about a second each here. */
+ * about a second each here; the work is bounded (LINF_VISITS below). */
+/* The pass's work (triangles visited by its searches and walks, pairs
+ * compared) is bounded by LINF_VISITS a finite triangle plus
+ * LINF_VISITS_MIN: without a bound, 2e5 points on ten vertical lines took
+ * minutes (searches over long slivers' squares, forced edges walked across
+ * strips) where the build alone takes about 2 s; with it, about 8 s.  The
+ * constant part is what the hardest of the stress sets needs (between 3e7
+ * and 1e8 units at 4200 points), so small sets are settled fully.  When
+ * the work runs out, the move under way is undone and the pass stops. */
+#ifndef LINF_VISITS
+#define LINF_VISITS 64
+#endif
+#ifndef LINF_VISITS_MIN
+#define LINF_VISITS_MIN 100000000
+#endif
 enum { LINF_DEPTH = 3, LINF_EFFORT = 64 };
 
 typedef struct linf_settle_state {
@@ -1724,7 +1738,22 @@ typedef struct linf_settle_state {
     uint8_t *hull; /* hull[v]: v is on the hull */
     size_t work;   /* the candidates: dt->stack[0..work) */
     size_t effort; /* flips left to try, undone ones included */
+    size_t visits; /* triangles the searches may still visit */
+    int spent;     /* visits ran out: the pass stops (see linf_settle) */
 } linf_settle_state;
+
+/* Charges k units of work (a triangle visited, a step walked, a pair
+ * compared); 0 when they are not left (ss->spent set). */
+static inline int linf_charge(linf_settle_state *ss, size_t k)
+{
+    if (ss->visits >= k) {
+        ss->visits -= k;
+        return 1;
+    }
+    ss->spent = 1;
+    return 0;
+}
+static inline int linf_visit(linf_settle_state *ss) { return linf_charge(ss, 1); }
 
 /* Does a vertex lie strictly inside the conflict region of the triangle
  * (a, b, c) (cvt_insquare_strict)?  *holds = -1: it has no circumsquare.
@@ -1760,7 +1789,7 @@ static cvt_status linf_holds_pts(cvt_dt *dt, linf_settle_state *ss, cvt_idx a, c
     if (end + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
     dt->stack[end++] = t;
     nflip[t] |= LINF_SEEN;
-    for (size_t k = base; k < end && !*holds; k++) {
+    for (size_t k = base; k < end && !*holds && linf_visit(ss); k++) {
         cvt_idx s = dt->stack[k];
         const cvt_idx *w = dt->tri_v + 3 * (size_t)s;
         for (int i = 0; i < 3; i++) {
@@ -1901,7 +1930,9 @@ static cvt_status linf_move(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int i,
     CVT_TRY(linf_cost(dt, ss, t, &c0));
     CVT_TRY(linf_cost(dt, ss, n, &c1));
     before += b0 + b1, after += c0 + c1;
-    if (after < before * (1.0 - 0x1p-30)) {
+    if (ss->spent) {
+        /* the costs are not all known: no decision */
+    } else if (after < before * (1.0 - 0x1p-30)) {
         *kept = 1;
     } else if (depth > 1) {
         /* the outer edges: t's local 0 and 2, n's local 0 and 1 */
@@ -1910,10 +1941,11 @@ static cvt_status linf_move(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int i,
         for (int k = 0; k < 4 && !*kept; k++)
             CVT_TRY(linf_move(dt, ss, qs[k], es[k], before, after, depth - 1, kept));
     }
-    if (*kept) {
+    if (*kept && !ss->spent) {
         CVT_TRY(linf_candidate(dt, ss, t));
         return linf_candidate(dt, ss, n);
     }
+    *kept = 0;
     linf_restore(dt, &sv);
     fs->budget++; /* the budget counts the flips kept */
     return CVT_OK;
@@ -1943,6 +1975,7 @@ typedef struct linf_journal {
 
 static cvt_status linf_touch(cvt_dt *dt, linf_settle_state *ss, linf_journal *jr, cvt_idx s)
 {
+    if (!linf_charge(ss, jr->nt + 1)) return CVT_OK;
     for (size_t k = 0; k < jr->nt; k++)
         if (jr->touched[k] == s) return CVT_OK;
     double c;
@@ -1965,7 +1998,7 @@ static cvt_status linf_force_edge(cvt_dt *dt, linf_settle_state *ss, linf_journa
         cvt_idx s = *ut;
         int k = -1;
         for (size_t steps = 0; steps < nt; steps++) {
-            if ((size_t)s >= nt) return CVT_OK;
+            if ((size_t)s >= nt || !linf_visit(ss)) return CVT_OK;
             const cvt_idx *v = dt->tri_v + 3 * (size_t)s;
             k = v[0] == u ? 0 : v[1] == u ? 1 : 2;
             cvt_idx v1 = v[NXT(k)], v2 = v[PRV(k)];
@@ -1986,6 +2019,7 @@ static cvt_status linf_force_edge(cvt_dt *dt, linf_settle_state *ss, linf_journa
         cvt_idx cs = s;
         int ce = k, flipped = 0;
         for (size_t steps = 0; steps < nt && !flipped; steps++) {
+            if (!linf_visit(ss)) return CVT_OK;
             if (linf_can_flip(dt, nt, cs, ce)) {
                 if (jr->n == LINF_FORCE || !ss->fs->budget || !ss->effort) return CVT_OK;
                 cvt_idx n = dt->tri_adj[3 * (size_t)cs + ce];
@@ -2045,7 +2079,7 @@ static cvt_status linf_apexes(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int 
     if (end + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
     dt->stack[end++] = t;
     nflip[t] |= LINF_SEEN;
-    for (size_t k = base; k < end && nc < LINF_APEX; k++) {
+    for (size_t k = base; k < end && nc < LINF_APEX && linf_visit(ss); k++) {
         cvt_idx st = dt->stack[k];
         const cvt_idx *w = dt->tri_v + 3 * (size_t)st;
         for (int j = 0; j < 3 && nc < LINF_APEX; j++) {
@@ -2053,6 +2087,7 @@ static cvt_status linf_apexes(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int 
             const double *pu = P(dt, u);
             if (u == a || u == b || pu[0] <= x0 || pu[0] >= x1 || pu[1] <= y0 || pu[1] >= y1)
                 continue;
+            if (!linf_charge(ss, nc + 1)) break;
             size_t q = 0;
             while (q < nc && cand[q] != u) q++;
             if (q == nc && cvt_orient2d(pa, pb, pu, &dt->stats.pred) > 0) cand[nc++] = u;
@@ -2091,6 +2126,10 @@ static cvt_status linf_force_tri(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, c
         /* a slot at p: around u, to the edge u-p just made */
         cvt_idx pt = ut;
         for (size_t steps = 0; steps < ss->fs->nt; steps++) {
+            if (!linf_visit(ss)) {
+                ok = 0;
+                break;
+            }
             const cvt_idx *v = dt->tri_v + 3 * (size_t)pt;
             if (v[0] == p || v[1] == p || v[2] == p) break;
             int k = v[0] == u ? 0 : v[1] == u ? 1 : 2;
@@ -2108,7 +2147,7 @@ static cvt_status linf_force_tri(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, c
         CVT_TRY(linf_cost(dt, ss, jr.touched[k], &c));
         after += c;
     }
-    if (ok && jr.n && after < jr.before * (1.0 - 0x1p-30)) {
+    if (ok && jr.n && !ss->spent && after < jr.before * (1.0 - 0x1p-30)) {
         for (size_t k = 0; k < jr.nt; k++) CVT_TRY(linf_candidate(dt, ss, jr.touched[k]));
         *kept = 1;
     } else {
@@ -2137,7 +2176,8 @@ static cvt_status linf_force(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int *
         }
         /* the good apexes in the order of their squares, LINF_TRIES
          * candidates looked at at most */
-        for (int tries = 0; tries < LINF_TRIES && nc && !*kept; tries++) {
+        for (int tries = 0; tries < LINF_TRIES && nc && !*kept && !ss->spent; tries++) {
+            if (!linf_charge(ss, nc)) break;
             size_t m = 0;
             for (size_t q = 1; q < nc; q++)
                 if (side[q] < side[m] || (side[q] == side[m] && ID(dt, cand[q]) < ID(dt, cand[m])))
@@ -2147,10 +2187,10 @@ static cvt_status linf_force(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, int *
             cand[m] = cand[nc - 1], side[m] = side[nc - 1], nc--;
             int holds;
             CVT_TRY(linf_holds_pts(dt, ss, a, b, best, t, &holds));
-            if (holds != 0) continue;
+            if (holds != 0 || ss->spent) continue;
             /* b-p then p-a, or the other way round */
             CVT_TRY(linf_force_tri(dt, ss, t, b, a, best, kept));
-            if (!*kept) CVT_TRY(linf_force_tri(dt, ss, t, a, b, best, kept));
+            if (!*kept && !ss->spent) CVT_TRY(linf_force_tri(dt, ss, t, a, b, best, kept));
         }
     }
     return CVT_OK;
@@ -2162,7 +2202,8 @@ static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
     /* the hull flags, one byte a vertex, after the flip counts in first_of
      * (4 (n + 1) bytes) */
     CVT_ASSERT(nt + n + 1 <= 4 * (n + 1));
-    linf_settle_state ss = {fs, fs->nflip + nt, 0, LINF_EFFORT * nt + 100000};
+    linf_settle_state ss = {fs, fs->nflip + nt, 0, LINF_EFFORT * nt + 100000,
+                            LINF_VISITS * nt + LINF_VISITS_MIN, 0};
     memset(ss.hull, 0, n + 1);
     for (size_t g = nt; g < total; g++)
         ss.hull[dt->tri_v[3 * g]] = ss.hull[dt->tri_v[3 * g + 1]] = 1;
@@ -2173,7 +2214,7 @@ static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
         fs->nflip[t] &= (uint8_t)~LINF_CAND;
         CVT_TRY(linf_candidate(dt, &ss, (cvt_idx)t));
     }
-    while (ss.work && fs->budget && ss.effort) {
+    while (ss.work && fs->budget && ss.effort && !ss.spent) {
         cvt_idx t = dt->stack[--ss.work];
         fs->nflip[t] &= (uint8_t)~LINF_CAND;
         double cost;
