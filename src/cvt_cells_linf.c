@@ -1400,11 +1400,26 @@ static inline void dual_edges4(const double *RX, const double *RY, const double 
     store4l(E->slow + e, slow);
 }
 
+/* The layout dual_poly reads: the ring relative to x_i in rx, ry [0, m),
+ * the centres (relative to x_i) in cx, cy [1, m], centre e at e + 1 and
+ * centre m - 1 again at 0, so that edge e runs from cx[e] to cx[e + 1].
+ * pad_dual writes slot 0 and the padding dual_edges4's last block reads
+ * (rx, ry up to the next multiple of 4, cx, cy one further), with finite
+ * copies whose lanes are never read back.  Arrays of EB_MAX + 1. */
+static inline void pad_dual(double *rx, double *ry, double *cx, double *cy, size_t m)
+{
+    cx[0] = cx[m], cy[0] = cy[m];
+    size_t m4 = (m + 3) & ~(size_t)3;
+    for (size_t e = m; e < m4; e++) rx[e] = rx[0], ry[e] = ry[0];
+    for (size_t e = m + 1; e <= m4; e++) cx[e] = cx[m], cy[e] = cy[m];
+}
+
 /* The candidate polygon of the fan ring[0..m) (counter-clockwise, closed)
- * with the centres cx, cy (relative to x_i) into *a, and the checks that
- * need neither the squares nor the other generators: the centres on the
- * chains (made into ch[0..m)), walked forwards, P star-shaped about the
- * origin and strictly inside the domain.  0 when one fails. */
+ * with the ring rx, ry and the centres cx, cy in pad_dual's layout into
+ * *a, and the checks that need neither the squares nor the other
+ * generators: the centres on the chains (made into ch[0..m)), walked
+ * forwards, P star-shaped about the origin and strictly inside the domain.
+ * 0 when one fails. */
 static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
                      chain *ch, const double *rx, const double *ry, const double *cx,
                      const double *cy, size_t *back)
@@ -1415,16 +1430,10 @@ static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m,
     /* at most 3 vertices a ring vertex, and the buffer holds 3 m + 4
      * (cell_of reserves more): no capacity test */
     if (3 * m + 4 > a->cap) return 0;
-    /* the edges four at a time (dual_edges4), into padded copies; the
-     * lanes past m repeat edge 0 */
-    double RX[EB_MAX], RY[EB_MAX], SX[EB_MAX], SY[EB_MAX], EX[EB_MAX], EY[EB_MAX];
-    for (size_t e = 0, d = m - 1; e < m; d = e++) {
-        RX[e] = rx[e], RY[e] = ry[e], SX[e] = cx[d], SY[e] = cy[d], EX[e] = cx[e], EY[e] = cy[e];
-    }
+    /* the edges four at a time (dual_edges4): edge e from (SX, SY)[e] to
+     * (EX, EY)[e] */
+    const double *RX = rx, *RY = ry, *SX = cx, *SY = cy, *EX = cx + 1, *EY = cy + 1;
     size_t m4 = (m + 3) & ~(size_t)3;
-    for (size_t e = m; e < m4; e++) {
-        RX[e] = RX[0], RY[e] = RY[0], SX[e] = SX[0], SY[e] = SY[0], EX[e] = EX[0], EY[e] = EY[0];
-    }
     edges4 E;
     for (size_t e = 0; e < m4; e += 4) dual_edges4(RX, RY, SX, SY, EX, EY, e, tol, &E);
     double *PX = a->x, *PY = a->y;
@@ -1506,19 +1515,20 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
 {
     const double *xy = B->dt->xy;
     chain ch[DUAL_MAX];
-    double cx[DUAL_MAX], cy[DUAL_MAX];
+    double cx[EB_MAX + 1], cy[EB_MAX + 1];
     if (m < 3 || m > DUAL_MAX) return 0;
-    /* the ring relative to x_i, then the centres: a tie (a grid's sliding
-     * squares) fails here */
-    double rx[DUAL_MAX], ry[DUAL_MAX];
+    /* the ring relative to x_i, then the centres (pad_dual's layout): a
+     * tie (a grid's sliding squares) fails here */
+    double rx[EB_MAX + 1], ry[EB_MAX + 1];
     for (size_t e = 0; e < m; e++) {
         const double *p = xy + 2 * (size_t)ring[e];
         rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
     }
     for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1)
-        if (!centre3(rx[e], ry[e], rx[f], ry[f], cx + e, cy + e)) return 0;
+        if (!centre3(rx[e], ry[e], rx[f], ry[f], cx + 1 + e, cy + 1 + e)) return 0;
+    pad_dual(rx, ry, cx, cy, m);
     if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy, NULL)) return 0;
-    return inside_all(B, a, ch, rx, ry, cx, cy, m, B->tol, box);
+    return inside_all(B, a, ch, rx, ry, cx + 1, cy + 1, m, B->tol, box);
 }
 
 /* The state of triangle t (tstate), made on first use: TRI_GOOD when its
@@ -1646,7 +1656,8 @@ static int inside_lines(const chain *ch, size_t m, const poly *a, double tol)
  * are those of TRI_GOOD triangles, which hold no other generator, so by
  * the argument at tri_square nothing else takes a part of it.  *done = 1
  * when the cell is made; 0 when the general way must make it (c not
- * unique, the polygon failing a check, a crowded square). */
+ * unique, the polygon failing a check, a crowded square).  rx, ry, cx, cy:
+ * the fan's ring and centres in pad_dual's layout. */
 static cvt_status flip_cell(builder *B, const double *g, const fan *F, size_t e,
                             const double *rx, const double *ry, const double *cx,
                             const double *cy, poly *a, poly *b, int *done)
@@ -1662,18 +1673,18 @@ static cvt_status flip_cell(builder *B, const double *g, const fan *F, size_t e,
     /* the ring from j_{e+1} round to j_{e-1}, and its centres: those of
      * the fan's triangles (j_k, j_{k+1}) for k = e+1 .. e-2, then c */
     cvt_idx ring[DUAL_MAX];
-    double rx2[DUAL_MAX + 1], ry2[DUAL_MAX + 1], cx2[DUAL_MAX], cy2[DUAL_MAX];
+    double rx2[EB_MAX + 1], ry2[EB_MAX + 1], cx2[EB_MAX + 1], cy2[EB_MAX + 1];
     const size_t n2 = m - 1;
     for (size_t k = 0; k < n2; k++) {
         size_t o = (e + 1 + k) % m;
         ring[k] = F->ring[o], rx2[k] = rx[o], ry2[k] = ry[o];
-        cx2[k] = cx[o], cy2[k] = cy[o];
+        cx2[k + 1] = cx[o + 1], cy2[k + 1] = cy[o + 1];
     }
-    rx2[n2] = rx2[0], ry2[n2] = ry2[0];
     const double dx = rx2[n2 - 1], dy = ry2[n2 - 1], fx = rx2[0], fy = ry2[0];
     double ccx, ccy;
     if (!centre3(dx, dy, fx, fy, &ccx, &ccy)) return CVT_OK;
-    cx2[n2 - 1] = ccx, cy2[n2 - 1] = ccy;
+    cx2[n2] = ccx, cy2[n2] = ccy;
+    pad_dual(rx2, ry2, cx2, cy2, n2);
     chain ch[DUAL_MAX];
     if (!dual_poly(B, g, ring, n2, a, ch, rx2, ry2, cx2, cy2, NULL)) return CVT_OK;
     if (!inside_lines(ch, n2, a, tol)) return CVT_OK;
@@ -1723,7 +1734,10 @@ static cvt_status dual_fast(builder *B, const double *g, const fan *F, poly *a, 
     const double *xy = B->dt->xy;
     const double tol = B->tol;
     chain ch[DUAL_MAX];
-    double cx[DUAL_MAX], cy[DUAL_MAX], rx[DUAL_MAX + 1], ry[DUAL_MAX + 1];
+    /* the ring at ox + 1, after the origin (see below), and the centres, in
+     * pad_dual's layout */
+    double cx[EB_MAX + 1], cy[EB_MAX + 1], ox[EB_MAX + 2], oy[EB_MAX + 2];
+    double *rx = ox + 1, *ry = oy + 1;
     *done = 0;
     if (m < 3 || m > DUAL_MAX) return CVT_OK;
     /* the ring first: tri_square then finds its vertices in cache */
@@ -1742,17 +1756,16 @@ static cvt_status dual_fast(builder *B, const double *g, const fan *F, poly *a, 
     }
     /* vertex 0 of tri[e] (x_i, j_e, j_{e+1} counter-clockwise, x_i at
      * corner k) is x_i (k = 0), j_{e+1} (k = 1) or j_e (k = 2), at
-     * ox[0] = 0 or ox[1 + e + (k == 1)]: the choice indexes the array (a
-     * coin toss for the predictor) */
-    double ox[DUAL_MAX + 2], oy[DUAL_MAX + 2];
+     * ox[0] = 0 or ox[1 + e + (k == 1)] (rx[e] or rx[e + 1]): the choice
+     * indexes the array (a coin toss for the predictor) */
     ox[0] = oy[0] = 0.0;
-    memcpy(ox + 1, rx, (m + 1) * sizeof *rx);
-    memcpy(oy + 1, ry, (m + 1) * sizeof *ry);
     for (size_t e = 0; e < m; e++) {
         unsigned k = F->corner[e];
         size_t o = (size_t)(k != 0) * (1 + e + (k == 1));
-        cx[e] = ox[o] + B->tc[2 * (size_t)tri[e]], cy[e] = oy[o] + B->tc[2 * (size_t)tri[e] + 1];
+        cx[e + 1] = ox[o] + B->tc[2 * (size_t)tri[e]];
+        cy[e + 1] = oy[o] + B->tc[2 * (size_t)tri[e] + 1];
     }
+    pad_dual(rx, ry, cx, cy, m);
     /* with a TRI_NEAR triangle the general way makes the cell, unless an
      * edge walks backwards (flip_cell) */
     size_t back;
