@@ -1781,41 +1781,51 @@ enum { BATCH = 4 };
  * loads of the k walks (each waits on the one before it) overlap; what the
  * cells will read of each ring vertex and triangle is asked for on the
  * way.  The ring comes as cell_of's own walk gives it. */
-static void walk_fans(const builder *B, const cvt_idx *ids, size_t k, fan *F)
+static void walk_fans(const builder *B, const cvt_idx *ids, size_t k, fan *restrict F)
 {
     const cvt_dt *dt = B->dt;
-    const cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
+    const cvt_idx *restrict tv = dt->tri_v, *restrict ta = dt->tri_adj;
+    const double *xy = dt->xy, *tc = B->tc;
+    const unsigned char *ts = B->tstate;
     const size_t nt = dt->n_tri;
-    cvt_idx t[BATCH], t0[BATCH];
+    /* each walk's state in locals (the fans' stores cannot change them),
+     * the four walks unrolled */
+    cvt_idx t[BATCH], t0[BATCH], id[BATCH];
+    size_t mm[BATCH];
     int live[BATCH], left = 0;
-    for (size_t q = 0; q < k; q++) {
-        F[q].m = 0, live[q] = 0;
+    for (size_t q = 0; q < BATCH; q++) {
+        mm[q] = 0, live[q] = 0, t[q] = t0[q] = 0, id[q] = CVT_NONE;
+        if (q >= k) continue;
         cvt_idx i = ids[q];
+        id[q] = i;
         if (i == CVT_NONE || dt->dup_of[i] != i) continue;
         t[q] = t0[q] = dt->vert_tri[i], live[q] = 1, left++;
     }
     while (left) {
-        for (size_t q = 0; q < k; q++) {
+#pragma GCC unroll 4
+        for (size_t q = 0; q < BATCH; q++) {
             if (!live[q]) continue;
-            cvt_idx i = ids[q], u = t[q];
-            size_t m = F[q].m;
+            cvt_idx i = id[q], u = t[q];
+            size_t m = mm[q];
             const cvt_idx *v = tv + 3 * (size_t)u;
             int e1 = v[1] == i, e2 = v[2] == i;
             if (u >= nt || !((v[0] == i) | e1 | e2) || m == DUAL_MAX) {
-                F[q].m = 0, live[q] = 0, left--;
+                mm[q] = 0, live[q] = 0, left--;
                 continue;
             }
             int nk = 1 + e1 - e2;
             cvt_idx j = v[nk];
-            F[q].ring[m] = j, F[q].tri[m] = u, F[q].m = m + 1;
+            F[q].ring[m] = j, F[q].tri[m] = u, mm[q] = m + 1;
             F[q].corner[m] = (unsigned char)(e1 + 2 * e2);
-            __builtin_prefetch(dt->xy + 2 * (size_t)j);
-            __builtin_prefetch(B->tc + 2 * (size_t)u);
-            __builtin_prefetch(B->tstate + u);
-            t[q] = ta[3 * (size_t)u + nk];
-            if (t[q] == t0[q]) live[q] = 0, left--;
+            __builtin_prefetch(xy + 2 * (size_t)j);
+            __builtin_prefetch(tc + 2 * (size_t)u);
+            __builtin_prefetch(ts + u);
+            cvt_idx nx = ta[3 * (size_t)u + nk];
+            t[q] = nx;
+            if (nx == t0[q]) live[q] = 0, left--;
         }
     }
+    for (size_t q = 0; q < k; q++) F[q].m = mm[q];
 }
 
 /* The cell of generator i (stamp s: its place in the order cells are made,
