@@ -2060,9 +2060,8 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
         return CVT_OK;
     }
     /* cells are made in insertion order (neighbours are near in memory)
-     * into vx, vy, their sizes in count (in that order) and in start (by
-     * generator)... */
-    for (size_t i = 0; i < n; i++) c->start[i] = 0;
+     * into vx, vy, where each begins kept in count (in that order; a
+     * duplicate's is empty)... */
     size_t cur = 0, made = 0;
     fan F[BATCH];
     for (size_t k = 0; k < n; k++) {
@@ -2084,47 +2083,39 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
                 __builtin_prefetch(B.tstate + t);
             }
         }
-        count[k] = 0;
+        count[k] = (uint32_t)cur;
         if (dt->dup_of[i] != i) continue;
-        size_t c0 = cur;
         CVT_TRY(cell_of(&B, i, (uint32_t)(k + 1), &cur, F + k % BATCH));
-        c->start[i] = (cvt_idx)(cur - c0);
-        count[k] = (uint32_t)(cur - c0);
         made++;
     }
     /* ...then moved into generator order in the scratch arrays, which
-     * become the output (the two pairs of buffers swap roles): offsets by
-     * generator, then the cells read in the order they were made and
-     * written where they belong */
+     * become the output (the two pairs of buffers swap roles): each
+     * generator's place in that order first (in start), then the cells
+     * gathered by generator, read where they were made and written one
+     * after the other (random reads, asked for ahead, cost less than
+     * random writes) */
     if (cur + 8 > c->cap_s / 2) {
         size_t c1 = c->cap_s, c2 = c->cap_s;
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->sx, &c1, 2 * (cur + 8), sizeof(double)));
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->sy, &c2, 2 * (cur + 8), sizeof(double)));
         c->cap_s = c1 < c2 ? c1 : c2;
     }
+    for (size_t k = 0; k < n; k++) c->start[dt->order[k]] = (cvt_idx)k;
     size_t pos = 0;
     for (size_t i = 0; i < n; i++) {
-        size_t k = c->start[i];
-        c->start[i] = (cvt_idx)pos;
-        pos += k;
-    }
-    /* the places of the cells, in the order they were made, first (the
-     * flood's vertex marks are free now): loads that wait on nothing */
-    uint32_t *place = B.vmark;
-    for (size_t k = 0; k < n; k++) place[k] = c->start[dt->order[k]];
-    for (size_t k = 0, src = 0; k < n; k++) {
-        if (k + 16 < n) {
-            /* the places of the cells to come are far apart: asked for
-             * ahead */
-            __builtin_prefetch(c->sx + place[k + 16], 1);
-            __builtin_prefetch(c->sy + place[k + 16], 1);
+        if (i + 32 < n) __builtin_prefetch(count + c->start[i + 32]);
+        if (i + 16 < n) {
+            size_t f = count[c->start[i + 16]];
+            __builtin_prefetch(c->vx + f);
+            __builtin_prefetch(c->vy + f);
         }
-        size_t m = count[k];
+        size_t k = c->start[i];
+        size_t src = count[k], m = (k + 1 < n ? count[k + 1] : cur) - src;
+        c->start[i] = (cvt_idx)pos;
         if (!m) continue;
-        size_t dst = place[k];
-        copy_cell(c->sx + dst, c->vx + src, m);
-        copy_cell(c->sy + dst, c->vy + src, m);
-        src += m;
+        copy_cell(c->sx + pos, c->vx + src, m);
+        copy_cell(c->sy + pos, c->vy + src, m);
+        pos += m;
     }
     c->start[n] = (cvt_idx)pos;
     double *tmp = c->vx;
