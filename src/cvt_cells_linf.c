@@ -1419,12 +1419,14 @@ static inline void pad_dual(double *rx, double *ry, double *cx, double *cy, size
  * *a, and the checks that need neither the squares nor the other
  * generators: the centres on the chains (made into ch[0..m)), walked
  * forwards, P star-shaped about the origin and strictly inside the domain.
- * 0 when one fails. */
+ * 0 when one fails.  *three (unless NULL): 1 when every chain was seen to
+ * have three pieces, so that no one-piece chain is left for inside_lines. */
 static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
                      chain *ch, const double *rx, const double *ry, const double *cx,
-                     const double *cy, size_t *back)
+                     const double *cy, size_t *back, int *three)
 {
     if (back) *back = m;
+    if (three) *three = 0;
     const double *xy = B->dt->xy;
     const double tol = B->tol;
     /* at most 3 vertices a ring vertex, and the buffer holds 3 m + 4
@@ -1436,9 +1438,30 @@ static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m,
     size_t m4 = (m + 3) & ~(size_t)3;
     edges4 E;
     for (size_t e = 0; e < m4; e += 4) dual_edges4(RX, RY, SX, SY, EX, EY, e, tol, &E);
+    /* the usual case: every edge a three-piece chain that passes (no lane
+     * for dual_edge) */
+    v4l good = {-1, -1, -1, -1};
+    const v4l lane4 = {0, 1, 2, 3};
+    for (size_t e = 0; e < m4; e += 4) {
+        v4l okl, sl;
+        memcpy(&okl, E.ok + e, sizeof okl);
+        memcpy(&sl, E.slow + e, sizeof sl);
+        good &= (okl & ~sl) | ~(lane4 + (long long)e < (long long)m);
+    }
     double *PX = a->x, *PY = a->y;
     size_t nv = 0;
-    for (size_t e = 0; e < m; e++) {
+    int plain = (good[0] & good[1] & good[2] & good[3]) != 0;
+    if (three) *three = plain;
+    if (plain) {
+        /* the loop below without its tests; the masks are 0 or -1 */
+        for (size_t e = 0; e < m; e++) {
+            ch[e].np = 3;
+            PX[nv] = SX[e], PY[nv] = SY[e], nv++;
+            PX[nv] = E.p0x[e], PY[nv] = E.p0y[e], nv -= (size_t)E.w0[e];
+            PX[nv] = E.p1x[e], PY[nv] = E.p1y[e], nv -= (size_t)E.w1[e];
+        }
+    }
+    for (size_t e = 0; e < m && !plain; e++) {
         double b0x = E.p0x[e], b0y = E.p0y[e], b1x = E.p1x[e], b1y = E.p1y[e];
         int w0 = E.w0[e] != 0, w1 = E.w1[e] != 0, ok = E.ok[e] != 0;
         ch[e].np = 3;
@@ -1527,7 +1550,7 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
     for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1)
         if (!centre3(rx[e], ry[e], rx[f], ry[f], cx + 1 + e, cy + 1 + e)) return 0;
     pad_dual(rx, ry, cx, cy, m);
-    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy, NULL)) return 0;
+    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy, NULL, NULL)) return 0;
     return inside_all(B, a, ch, rx, ry, cx + 1, cy + 1, m, B->tol, box);
 }
 
@@ -1686,7 +1709,7 @@ static cvt_status flip_cell(builder *B, const double *g, const fan *F, size_t e,
     cx2[n2] = ccx, cy2[n2] = ccy;
     pad_dual(rx2, ry2, cx2, cy2, n2);
     chain ch[DUAL_MAX];
-    if (!dual_poly(B, g, ring, n2, a, ch, rx2, ry2, cx2, cy2, NULL)) return CVT_OK;
+    if (!dual_poly(B, g, ring, n2, a, ch, rx2, ry2, cx2, cy2, NULL, NULL)) return CVT_OK;
     if (!inside_lines(ch, n2, a, tol)) return CVT_OK;
     /* the generators in c's square, relative to x_i */
     double r = linf(ccx, ccy), rd = linf(ccx - dx, ccy - dy), rf = linf(ccx - fx, ccy - fy);
@@ -1769,9 +1792,11 @@ static cvt_status dual_fast(builder *B, const double *g, const fan *F, poly *a, 
     /* with a TRI_NEAR triangle the general way makes the cell, unless an
      * edge walks backwards (flip_cell) */
     size_t back;
-    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy, &back))
+    int three;
+    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy, &back, &three))
         return back < m && near ? flip_cell(B, g, F, back, rx, ry, cx, cy, a, b, done) : CVT_OK;
-    *done = !near && inside_lines(ch, m, a, tol);
+    /* with no one-piece chain inside_lines has nothing to test */
+    *done = !near && (three || inside_lines(ch, m, a, tol));
     return CVT_OK;
 }
 
