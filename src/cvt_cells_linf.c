@@ -1800,12 +1800,40 @@ static cvt_status dual_fast(builder *B, const double *g, const fan *F, poly *a, 
     return CVT_OK;
 }
 
-enum { BATCH = 4 };
+enum { BATCH = 4 }; /* walk_fans writes its four walks out */
 
 /* The fans of ids[0..k) (CVT_NONE: none), walked side by side, so that the
  * loads of the k walks (each waits on the one before it) overlap; what the
  * cells will read of each ring vertex and triangle is asked for on the
  * way.  The ring comes as cell_of's own walk gives it. */
+/* One step of walk q: from triangle *u about x_i, its ring vertex and
+ * triangle into f at *m; *live = 0 when the walk is over (closed: back at
+ * t0) or fails (open fan, too long, not x_i's triangle: *m = 0). */
+static inline __attribute__((always_inline)) void fan_step(
+    const cvt_idx *restrict tv, const cvt_idx *restrict ta, size_t nt, const double *xy,
+    const double *tc, const unsigned char *ts, cvt_idx i, cvt_idx t0, cvt_idx *u, size_t *m,
+    int *live, fan *restrict f)
+{
+    cvt_idx t = *u;
+    size_t mm = *m;
+    const cvt_idx *v = tv + 3 * (size_t)t;
+    int e1 = v[1] == i, e2 = v[2] == i;
+    if (t >= nt || !((v[0] == i) | e1 | e2) || mm == DUAL_MAX) {
+        *m = 0, *live = 0;
+        return;
+    }
+    int nk = 1 + e1 - e2;
+    cvt_idx j = v[nk];
+    f->ring[mm] = j, f->tri[mm] = t, *m = mm + 1;
+    f->corner[mm] = (unsigned char)(e1 + 2 * e2);
+    __builtin_prefetch(xy + 2 * (size_t)j);
+    __builtin_prefetch(tc + 2 * (size_t)t);
+    __builtin_prefetch(ts + t);
+    cvt_idx nx = ta[3 * (size_t)t + nk];
+    *u = nx;
+    *live = nx != t0;
+}
+
 static void walk_fans(const builder *B, const cvt_idx *ids, size_t k, fan *restrict F)
 {
     const cvt_dt *dt = B->dt;
@@ -1813,43 +1841,29 @@ static void walk_fans(const builder *B, const cvt_idx *ids, size_t k, fan *restr
     const double *xy = dt->xy, *tc = B->tc;
     const unsigned char *ts = B->tstate;
     const size_t nt = dt->n_tri;
-    /* each walk's state in locals (the fans' stores cannot change them),
-     * the four walks unrolled */
+    /* each walk's state in scalars (the fans' stores cannot change them),
+     * the four walks written out */
     cvt_idx t[BATCH], t0[BATCH], id[BATCH];
     size_t mm[BATCH];
-    int live[BATCH], left = 0;
+    int live[BATCH];
     for (size_t q = 0; q < BATCH; q++) {
         mm[q] = 0, live[q] = 0, t[q] = t0[q] = 0, id[q] = CVT_NONE;
         if (q >= k) continue;
         cvt_idx i = ids[q];
         id[q] = i;
         if (i == CVT_NONE || dt->dup_of[i] != i) continue;
-        t[q] = t0[q] = dt->vert_tri[i], live[q] = 1, left++;
+        t[q] = t0[q] = dt->vert_tri[i], live[q] = 1;
     }
-    while (left) {
-#pragma GCC unroll 4
-        for (size_t q = 0; q < BATCH; q++) {
-            if (!live[q]) continue;
-            cvt_idx i = id[q], u = t[q];
-            size_t m = mm[q];
-            const cvt_idx *v = tv + 3 * (size_t)u;
-            int e1 = v[1] == i, e2 = v[2] == i;
-            if (u >= nt || !((v[0] == i) | e1 | e2) || m == DUAL_MAX) {
-                mm[q] = 0, live[q] = 0, left--;
-                continue;
-            }
-            int nk = 1 + e1 - e2;
-            cvt_idx j = v[nk];
-            F[q].ring[m] = j, F[q].tri[m] = u, mm[q] = m + 1;
-            F[q].corner[m] = (unsigned char)(e1 + 2 * e2);
-            __builtin_prefetch(xy + 2 * (size_t)j);
-            __builtin_prefetch(tc + 2 * (size_t)u);
-            __builtin_prefetch(ts + u);
-            cvt_idx nx = ta[3 * (size_t)u + nk];
-            t[q] = nx;
-            if (nx == t0[q]) live[q] = 0, left--;
-        }
+    cvt_idx u0 = t[0], u1 = t[1], u2 = t[2], u3 = t[3];
+    size_t m0 = 0, m1 = 0, m2 = 0, m3 = 0;
+    int l0 = live[0], l1 = live[1], l2 = live[2], l3 = live[3];
+    while (l0 | l1 | l2 | l3) {
+        if (l0) fan_step(tv, ta, nt, xy, tc, ts, id[0], t0[0], &u0, &m0, &l0, F + 0);
+        if (l1) fan_step(tv, ta, nt, xy, tc, ts, id[1], t0[1], &u1, &m1, &l1, F + 1);
+        if (l2) fan_step(tv, ta, nt, xy, tc, ts, id[2], t0[2], &u2, &m2, &l2, F + 2);
+        if (l3) fan_step(tv, ta, nt, xy, tc, ts, id[3], t0[3], &u3, &m3, &l3, F + 3);
     }
+    mm[0] = m0, mm[1] = m1, mm[2] = m2, mm[3] = m3;
     for (size_t q = 0; q < k; q++) F[q].m = mm[q];
 }
 
