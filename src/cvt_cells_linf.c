@@ -1642,7 +1642,10 @@ static unsigned tri_square(builder *B, cvt_idx t)
  * (or anything is unusual), and cell_of walks it itself. */
 typedef struct fan {
     cvt_idx ring[DUAL_MAX], tri[DUAL_MAX];
-    unsigned char corner[DUAL_MAX]; /* x_i's corner in tri[e] */
+    /* vertex 0 of tri[e] (x_i, j_e, j_{e+1} counter-clockwise, x_i at
+     * corner k) is x_i (k = 0), j_{e+1} (k = 1) or j_e (k = 2): org[e]
+     * = 0, e + 2 or e + 1, its slot in dual_fast's ox */
+    unsigned char org[DUAL_MAX];
     size_t m;
 } fan;
 
@@ -1777,14 +1780,11 @@ static cvt_status dual_fast(builder *B, const double *g, const fan *F, poly *a, 
         if (st == TRI_BAD) return CVT_OK;
         near |= st == TRI_NEAR;
     }
-    /* vertex 0 of tri[e] (x_i, j_e, j_{e+1} counter-clockwise, x_i at
-     * corner k) is x_i (k = 0), j_{e+1} (k = 1) or j_e (k = 2), at
-     * ox[0] = 0 or ox[1 + e + (k == 1)] (rx[e] or rx[e + 1]): the choice
-     * indexes the array (a coin toss for the predictor) */
+    /* vertex 0 of tri[e] is at ox[F->org[e]]: 0 (x_i), rx[e] or rx[e + 1];
+     * the choice indexes the array (a coin toss for the predictor) */
     ox[0] = oy[0] = 0.0;
     for (size_t e = 0; e < m; e++) {
-        unsigned k = F->corner[e];
-        size_t o = (size_t)(k != 0) * (1 + e + (k == 1));
+        size_t o = F->org[e];
         cx[e + 1] = ox[o] + B->tc[2 * (size_t)tri[e]];
         cy[e + 1] = oy[o] + B->tc[2 * (size_t)tri[e] + 1];
     }
@@ -1825,7 +1825,7 @@ static inline __attribute__((always_inline)) void fan_step(
     int nk = 1 + e1 - e2;
     cvt_idx j = v[nk];
     f->ring[mm] = j, f->tri[mm] = t, *m = mm + 1;
-    f->corner[mm] = (unsigned char)(e1 + 2 * e2);
+    f->org[mm] = (unsigned char)((e1 | e2) * (1 + (int)mm + e1));
     __builtin_prefetch(xy + 2 * (size_t)j);
     __builtin_prefetch(tc + 2 * (size_t)t);
     __builtin_prefetch(ts + t);
