@@ -862,6 +862,12 @@ typedef struct builder {
      * TRI_NEAR, a TRI_GOOD but for other generators in the square */
     unsigned char *tstate;
     double *tc;
+    /* tri_square's constants: the largest square radius it takes (4 times
+     * the domain's side), and bucket_x, bucket_y's numbers for the four
+     * sides of a box at once (x0, x0, y0, y0; ix, ix, iy, iy; the last
+     * bucket's numbers) */
+    double rmax;
+    v4d gorg, gin, gtop;
 } builder;
 
 enum { TRI_BAD = 1, TRI_GOOD = 2, TRI_NEAR = 3 };
@@ -1590,17 +1596,14 @@ static unsigned tri_square(builder *B, cvt_idx t)
     if (centre3(px, py, qx, qy, &cx, &cy)) {
         double r = linf(cx, cy), rp = linf(cx - px, cy - py), rq = linf(cx - qx, cy - qy);
         r = r > rp ? r : rp, r = r > rq ? r : rq;
-        /* tol is 64 DBL_EPSILON times the domain's larger side */
-        if (r <= 4.0 * (tol / (64.0 * DBL_EPSILON))) {
+        if (r <= B->rmax) {
             const double R = r + 5 * tol, m = R + tol;
             /* the bucket range, bucket_x and bucket_y on the four sides
              * at once (the same expressions lane by lane) */
             const v4d side = {x0 + cx - m, x0 + cx + m, y0 + cy - m, y0 + cy + m};
-            const v4d gorg = {gr->x0, gr->x0, gr->y0, gr->y0}, gin = {gr->ix, gr->ix, gr->iy, gr->iy};
-            const v4d top = {(double)(gr->nx - 1), (double)(gr->nx - 1), (double)(gr->ny - 1),
-                             (double)(gr->ny - 1)};
+            const v4d top = B->gtop;
             const v4d zero = {0, 0, 0, 0};
-            v4d f = (side - gorg) * gin;
+            v4d f = (side - B->gorg) * B->gin;
             f = vsel(f <= zero, zero, vsel(f >= top, top, f));
             v4l b = __builtin_convertvector(f, v4l);
             const size_t bx0 = (size_t)b[0], bx1 = (size_t)b[1], by0 = (size_t)b[2], by1 = (size_t)b[3];
@@ -1609,26 +1612,31 @@ static unsigned tri_square(builder *B, cvt_idx t)
              * are those above), so the square holds no other generator
              * when it holds three.  Two slots at a time, (x, y, x, y) in a
              * vector: each lane pair of a point inside the square adds -1
-             * twice; a row's odd last slot reads the next one, masked (the
-             * grid's coordinates are followed by its bucket starts in
-             * c->cc).  More than GRID_MAX_SCAN slots: TRI_BAD. */
+             * twice; a row's odd last slot alone, by the same expressions.
+             * More than GRID_MAX_SCAN slots: TRI_BAD. */
             const double lx = cx - R, hx = cx + R, ly = cy - R, hy = cy + R;
             const v4d lo = {lx, ly, lx, ly}, hi = {hx, hy, hx, hy}, org = {x0, y0, x0, y0};
-            const v4l pair = {1, 0, 3, 2}, half = {0, 0, 1, 1};
+            const v4l pair = {1, 0, 3, 2};
             v4l in = {0, 0, 0, 0};
+            long long one = 0;
             size_t scan = 0;
             for (size_t y = by0; y <= by1 && scan <= GRID_MAX_SCAN; y++) {
                 long long q0 = (long long)gr->start[y * gr->nx + bx0];
                 long long q1 = (long long)gr->start[y * gr->nx + bx1 + 1];
                 scan += (size_t)(q1 - q0);
                 if (scan > GRID_MAX_SCAN) break;
-                for (long long q = q0; q < q1; q += 2) {
+                long long qe = q0 + ((q1 - q0) & ~1LL);
+                for (long long q = q0; q < qe; q += 2) {
                     v4d d = load4(gr->xy + 2 * q) - org;
                     v4l k = (d >= lo) & (d <= hi);
-                    in += k & __builtin_shuffle(k, pair) & (half + q < q1);
+                    in += k & __builtin_shuffle(k, pair);
+                }
+                if (qe < q1) {
+                    double dx = gr->xy[2 * qe] - x0, dy = gr->xy[2 * qe + 1] - y0;
+                    one += (dx >= lx) & (dx <= hx) & (dy >= ly) & (dy <= hy);
                 }
             }
-            long long inside = -(in[0] + in[1] + in[2] + in[3]) / 2;
+            long long inside = -(in[0] + in[1] + in[2] + in[3]) / 2 + one;
             if (scan <= GRID_MAX_SCAN) st = inside == 3 ? TRI_GOOD : inside > 3 ? TRI_NEAR : TRI_BAD;
         }
     }
@@ -1717,7 +1725,7 @@ static cvt_status flip_cell(builder *B, const double *g, const fan *F, size_t e,
     /* the generators in c's square, relative to x_i */
     double r = linf(ccx, ccy), rd = linf(ccx - dx, ccy - dy), rf = linf(ccx - fx, ccy - fy);
     r = r > rd ? r : rd, r = r > rf ? r : rf;
-    if (!(r <= 4.0 * (tol / (64.0 * DBL_EPSILON)))) return CVT_OK;
+    if (!(r <= B->rmax)) return CVT_OK;
     const double R = r + 5 * tol, mg = R + tol;
     const double lx = ccx - R, hx = ccx + R, ly = ccy - R, hy = ccy + R;
     size_t bx0 = bucket_x(gr, g[0] + ccx - mg), bx1 = bucket_x(gr, g[0] + ccx + mg);
@@ -2067,6 +2075,12 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
     }
     uint32_t *count;
     CVT_TRY(build_grid(&B, &count));
+    /* tol is 64 DBL_EPSILON times the domain's larger side */
+    B.rmax = 4.0 * (B.tol / (64.0 * DBL_EPSILON));
+    B.gorg = (v4d){B.gr.x0, B.gr.x0, B.gr.y0, B.gr.y0};
+    B.gin = (v4d){B.gr.ix, B.gr.ix, B.gr.iy, B.gr.iy};
+    B.gtop = (v4d){(double)(B.gr.nx - 1), (double)(B.gr.nx - 1), (double)(B.gr.ny - 1),
+                   (double)(B.gr.ny - 1)};
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, 16 * n + 64));
     if (numbered_along_curve(dt->xy, n)) {
         /* the generators' own order is as local as the insertion order:
