@@ -1487,18 +1487,30 @@ static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m,
         PX[nv] = b1x, PY[nv] = b1y, nv += (size_t)w1;
     }
     /* emit_if's merge: a vertex within tol (both coordinates) of the last
-     * one kept is dropped.  With no two consecutive wanted vertices that
-     * close, the usual case, every one is kept; else the merge is made one
-     * vertex after the other (the last one kept in registers) */
-    v4l near = {0, 0, 0, 0};
-    const v4l next = {1, 2, 3, 4};
+     * one kept is dropped, and finish's, of the last with the first.  With
+     * no two consecutive wanted vertices that close (the pair of the last
+     * and the first included), the usual case, every one is kept, and the
+     * star test below is made in the same pass; else the merge is made one
+     * vertex after the other (the last one kept in registers) and the star
+     * test on what it leaves.  Star-shaped: every edge counter-clockwise,
+     * one turn; and (a box domain) strictly inside the domain.  Edges (q,
+     * q + 1), four at a time, with vertex n a copy of vertex 0 (the buffers
+     * run far past the polygon; lanes past n are masked) */
+    const cvt_domain *dom = B->dom;
+    const double x0 = dom->xmin - g[0] + tol, x1 = dom->xmax - g[0] - tol;
+    const double y0 = dom->ymin - g[1] + tol, y1 = dom->ymax - g[1] - tol;
     const v4d tv = {tol, tol, tol, tol};
-    for (size_t q = 0; q + 1 < nv; q += 4) {
-        /* pairs (q + l, q + l + 1), lanes past the last pair masked (the
-         * buffer runs far past the polygon) */
-        v4d dx = load4(PX + q + 1) - load4(PX + q), dy = load4(PY + q + 1) - load4(PY + q);
-        near |= (vabs(dx) <= tv) & (vabs(dy) <= tv) & (next + (long long)q < (long long)nv);
+    const v4l lane = {0, 1, 2, 3};
+    v4l near = {0, 0, 0, 0}, okv = {-1, -1, -1, -1}, turnv = {0, 0, 0, 0};
+    PX[nv] = PX[0], PY[nv] = PY[0];
+    for (size_t q = 0; q < nv; q += 4) {
+        v4d px = load4(PX + q), py = load4(PY + q), x = load4(PX + q + 1), y = load4(PY + q + 1);
+        v4l live = lane + (long long)q < (long long)nv;
+        near |= (vabs(x - px) <= tv) & (vabs(y - py) <= tv) & live;
+        okv &= ((px * y - py * x > 0) & (x > x0) & (x < x1) & (y > y0) & (y < y1)) | ~live;
+        turnv += (py < 0) & (y >= 0) & live & 1;
     }
+    size_t n = nv;
     if (near[0] | near[1] | near[2] | near[3]) {
         size_t k = 1;
         double lx = PX[0], ly = PY[0];
@@ -1508,29 +1520,22 @@ static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m,
             PX[k] = x, PY[k] = y, k += (size_t)keep;
             lx = keep ? x : lx, ly = keep ? y : ly;
         }
-        nv = k;
+        a->n = k;
+        finish(a, tol);
+        n = a->n;
+        if (n < 3 || a->overflow || n + 4 > a->cap) return 0;
+        double *X = a->x, *Y = a->y;
+        X[n] = X[0], Y[n] = Y[0];
+        okv = (v4l){-1, -1, -1, -1}, turnv = (v4l){0, 0, 0, 0};
+        for (size_t q = 0; q < n; q += 4) {
+            v4d px = load4(X + q), py = load4(Y + q), x = load4(X + q + 1), y = load4(Y + q + 1);
+            v4l live = lane + (long long)q < (long long)n;
+            okv &= ((px * y - py * x > 0) & (x > x0) & (x < x1) & (y > y0) & (y < y1)) | ~live;
+            turnv += (py < 0) & (y >= 0) & live & 1;
+        }
     }
-    a->n = nv;
-    finish(a, tol);
-    size_t n = a->n;
+    a->n = n;
     if (n < 3 || a->overflow || n + 4 > a->cap) return 0;
-    /* star-shaped: every edge counter-clockwise, one turn; and (a box
-     * domain) strictly inside the domain.  Edges (q, q + 1), four at a
-     * time, with vertex n a copy of vertex 0 (the buffers run far past
-     * the polygon; lanes past n are masked) */
-    const cvt_domain *dom = B->dom;
-    const double x0 = dom->xmin - g[0] + tol, x1 = dom->xmax - g[0] - tol;
-    const double y0 = dom->ymin - g[1] + tol, y1 = dom->ymax - g[1] - tol;
-    double *X = a->x, *Y = a->y;
-    X[n] = X[0], Y[n] = Y[0];
-    v4l okv = {-1, -1, -1, -1}, turnv = {0, 0, 0, 0};
-    const v4l lane = {0, 1, 2, 3};
-    for (size_t q = 0; q < n; q += 4) {
-        v4d px = load4(X + q), py = load4(Y + q), x = load4(X + q + 1), y = load4(Y + q + 1);
-        v4l live = lane + (long long)q < (long long)n;
-        okv &= ((px * y - py * x > 0) & (x > x0) & (x < x1) & (y > y0) & (y < y1)) | ~live;
-        turnv += (py < 0) & (y >= 0) & live & 1;
-    }
     int ok = (okv[0] & okv[1] & okv[2] & okv[3]) != 0;
     long long turns = turnv[0] + turnv[1] + turnv[2] + turnv[3];
     return ok && turns == 1 && (B->box || inside_domain(B, a, g));
