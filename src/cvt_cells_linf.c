@@ -1154,22 +1154,27 @@ static int centre3(double px, double py, double qx, double qy, double *cx, doubl
     /* in the wide direction A (the other one B) the one point strictly
      * between the extremes (p first, then q, then the origin); its B
      * coordinate m, on a side (the far one first).  Which case comes is a
-     * coin toss for the branch predictor, so the choices index small
-     * arrays instead of branching. */
-    const double P[2][3] = {{px, qx, 0.0}, {py, qy, 0.0}};
-    const double lo[2] = {x0, y0}, hi[2] = {x1, y1};
-    int B = w > h, A = !B;
-    double a0 = lo[A], a1 = hi[A], b0 = lo[B], b1 = hi[B];
-    int mp = (P[A][0] > a0) & (P[A][0] < a1), mq = (P[A][1] > a0) & (P[A][1] < a1);
-    int mo = (a0 < 0) & (a1 > 0);
-    double m = P[B][(1 - mp) * (2 - mq)];
-    double s = 0.5 * (a1 - a0);
-    int top = m == b1, bot = m == b0;
-    const double side[2] = {b0 + s, b1 - s};
-    double C[2];
-    C[A] = 0.5 * a0 + 0.5 * a1, C[B] = side[top];
-    *cx = C[0], *cy = C[1];
-    return (mp | mq | mo) & (top | bot);
+     * coin toss for the branch predictor, so both are computed, lane 0
+     * with A = x, lane 1 with A = y, and the answer picked by index. */
+    typedef double v2d __attribute__((vector_size(16)));
+    typedef long long v2l __attribute__((vector_size(16)));
+    const v2d a0 = {x0, y0}, a1 = {x1, y1}, b0 = {y0, x0}, b1 = {y1, x1};
+    const v2d pa = {px, py}, qa = {qx, qy}, pb = {py, px}, qb = {qy, qx};
+    const v2d zero = {0, 0}, half = {0.5, 0.5};
+    v2l mp = (pa > a0) & (pa < a1), mq = (qa > a0) & (qa < a1), mo = (a0 < zero) & (a1 > zero);
+    /* p's B coordinate, else q's, else the origin's +0 */
+    v2d m = (v2d)(((v2l)pb & mp) | ((v2l)qb & ~mp & mq));
+    v2d s = half * (a1 - a0);
+    v2l top = m == b1, bot = m == b0;
+    v2d lo = b0 + s, hi = b1 - s;
+    v2d cb = (v2d)(((v2l)hi & top) | ((v2l)lo & ~top));
+    v2d ca = half * a0 + half * a1;
+    v2l ok = (mp | mq | mo) & (top | bot);
+    int lane = !(w > h);
+    const double C[2][2] = {{ca[0], cb[0]}, {cb[1], ca[1]}};
+    const long long K[2] = {ok[0], ok[1]};
+    *cx = C[lane][0], *cy = C[lane][1];
+    return K[lane] != 0;
 }
 
 /* P inside every D_{i,j_e}.  A chain of one piece (aligned or diagonal
