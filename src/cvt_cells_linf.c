@@ -862,6 +862,12 @@ typedef struct builder {
      * TRI_NEAR, a TRI_GOOD but for other generators in the square */
     unsigned char *tstate;
     double *tc;
+    /* tri_square's constants: the largest square radius it takes (4 times
+     * the domain's side), and bucket_x, bucket_y's numbers for the four
+     * sides of a box at once (x0, x0, y0, y0; ix, ix, iy, iy; the last
+     * bucket's numbers) */
+    double rmax;
+    v4d gorg, gin, gtop;
 } builder;
 
 enum { TRI_BAD = 1, TRI_GOOD = 2, TRI_NEAR = 3 };
@@ -1148,22 +1154,27 @@ static int centre3(double px, double py, double qx, double qy, double *cx, doubl
     /* in the wide direction A (the other one B) the one point strictly
      * between the extremes (p first, then q, then the origin); its B
      * coordinate m, on a side (the far one first).  Which case comes is a
-     * coin toss for the branch predictor, so the choices index small
-     * arrays instead of branching. */
-    const double P[2][3] = {{px, qx, 0.0}, {py, qy, 0.0}};
-    const double lo[2] = {x0, y0}, hi[2] = {x1, y1};
-    int B = w > h, A = !B;
-    double a0 = lo[A], a1 = hi[A], b0 = lo[B], b1 = hi[B];
-    int mp = (P[A][0] > a0) & (P[A][0] < a1), mq = (P[A][1] > a0) & (P[A][1] < a1);
-    int mo = (a0 < 0) & (a1 > 0);
-    double m = P[B][(1 - mp) * (2 - mq)];
-    double s = 0.5 * (a1 - a0);
-    int top = m == b1, bot = m == b0;
-    const double side[2] = {b0 + s, b1 - s};
-    double C[2];
-    C[A] = 0.5 * a0 + 0.5 * a1, C[B] = side[top];
-    *cx = C[0], *cy = C[1];
-    return (mp | mq | mo) & (top | bot);
+     * coin toss for the branch predictor, so both are computed, lane 0
+     * with A = x, lane 1 with A = y, and the answer picked by index. */
+    typedef double v2d __attribute__((vector_size(16)));
+    typedef long long v2l __attribute__((vector_size(16)));
+    const v2d a0 = {x0, y0}, a1 = {x1, y1}, b0 = {y0, x0}, b1 = {y1, x1};
+    const v2d pa = {px, py}, qa = {qx, qy}, pb = {py, px}, qb = {qy, qx};
+    const v2d zero = {0, 0}, half = {0.5, 0.5};
+    v2l mp = (pa > a0) & (pa < a1), mq = (qa > a0) & (qa < a1), mo = (a0 < zero) & (a1 > zero);
+    /* p's B coordinate, else q's, else the origin's +0 */
+    v2d m = (v2d)(((v2l)pb & mp) | ((v2l)qb & ~mp & mq));
+    v2d s = half * (a1 - a0);
+    v2l top = m == b1, bot = m == b0;
+    v2d lo = b0 + s, hi = b1 - s;
+    v2d cb = (v2d)(((v2l)hi & top) | ((v2l)lo & ~top));
+    v2d ca = half * a0 + half * a1;
+    v2l ok = (mp | mq | mo) & (top | bot);
+    int lane = !(w > h);
+    const double C[2][2] = {{ca[0], cb[0]}, {cb[1], ca[1]}};
+    const long long K[2] = {ok[0], ok[1]};
+    *cx = C[lane][0], *cy = C[lane][1];
+    return K[lane] != 0;
 }
 
 /* P inside every D_{i,j_e}.  A chain of one piece (aligned or diagonal
@@ -1400,36 +1411,68 @@ static inline void dual_edges4(const double *RX, const double *RY, const double 
     store4l(E->slow + e, slow);
 }
 
+/* The layout dual_poly reads: the ring relative to x_i in rx, ry [0, m),
+ * the centres (relative to x_i) in cx, cy [1, m], centre e at e + 1 and
+ * centre m - 1 again at 0, so that edge e runs from cx[e] to cx[e + 1].
+ * pad_dual writes slot 0 and the padding dual_edges4's last block reads
+ * (rx, ry up to the next multiple of 4, cx, cy one further), with finite
+ * copies whose lanes are never read back.  Arrays of EB_MAX + 1. */
+static inline void pad_dual(double *rx, double *ry, double *cx, double *cy, size_t m)
+{
+    cx[0] = cx[m], cy[0] = cy[m];
+    size_t m4 = (m + 3) & ~(size_t)3;
+    for (size_t e = m; e < m4; e++) rx[e] = rx[0], ry[e] = ry[0];
+    for (size_t e = m + 1; e <= m4; e++) cx[e] = cx[m], cy[e] = cy[m];
+}
+
 /* The candidate polygon of the fan ring[0..m) (counter-clockwise, closed)
- * with the centres cx, cy (relative to x_i) into *a, and the checks that
- * need neither the squares nor the other generators: the centres on the
- * chains (made into ch[0..m)), walked forwards, P star-shaped about the
- * origin and strictly inside the domain.  0 when one fails. */
+ * with the ring rx, ry and the centres cx, cy in pad_dual's layout into
+ * *a, and the checks that need neither the squares nor the other
+ * generators: the centres on the chains (made into ch[0..m)), walked
+ * forwards, P star-shaped about the origin and strictly inside the domain.
+ * 0 when one fails.  *three (unless NULL): 1 when every chain was seen to
+ * have three pieces, so that no one-piece chain is left for inside_lines. */
 static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m, poly *a,
                      chain *ch, const double *rx, const double *ry, const double *cx,
-                     const double *cy, size_t *back)
+                     const double *cy, size_t *back, int *three)
 {
     if (back) *back = m;
+    if (three) *three = 0;
     const double *xy = B->dt->xy;
     const double tol = B->tol;
     /* at most 3 vertices a ring vertex, and the buffer holds 3 m + 4
      * (cell_of reserves more): no capacity test */
     if (3 * m + 4 > a->cap) return 0;
-    /* the edges four at a time (dual_edges4), into padded copies; the
-     * lanes past m repeat edge 0 */
-    double RX[EB_MAX], RY[EB_MAX], SX[EB_MAX], SY[EB_MAX], EX[EB_MAX], EY[EB_MAX];
-    for (size_t e = 0, d = m - 1; e < m; d = e++) {
-        RX[e] = rx[e], RY[e] = ry[e], SX[e] = cx[d], SY[e] = cy[d], EX[e] = cx[e], EY[e] = cy[e];
-    }
+    /* the edges four at a time (dual_edges4): edge e from (SX, SY)[e] to
+     * (EX, EY)[e] */
+    const double *RX = rx, *RY = ry, *SX = cx, *SY = cy, *EX = cx + 1, *EY = cy + 1;
     size_t m4 = (m + 3) & ~(size_t)3;
-    for (size_t e = m; e < m4; e++) {
-        RX[e] = RX[0], RY[e] = RY[0], SX[e] = SX[0], SY[e] = SY[0], EX[e] = EX[0], EY[e] = EY[0];
-    }
     edges4 E;
     for (size_t e = 0; e < m4; e += 4) dual_edges4(RX, RY, SX, SY, EX, EY, e, tol, &E);
+    /* the usual case: every edge a three-piece chain that passes (no lane
+     * for dual_edge) */
+    v4l good = {-1, -1, -1, -1};
+    const v4l lane4 = {0, 1, 2, 3};
+    for (size_t e = 0; e < m4; e += 4) {
+        v4l okl, sl;
+        memcpy(&okl, E.ok + e, sizeof okl);
+        memcpy(&sl, E.slow + e, sizeof sl);
+        good &= (okl & ~sl) | ~(lane4 + (long long)e < (long long)m);
+    }
     double *PX = a->x, *PY = a->y;
     size_t nv = 0;
-    for (size_t e = 0; e < m; e++) {
+    int plain = (good[0] & good[1] & good[2] & good[3]) != 0;
+    if (three) *three = plain;
+    if (plain) {
+        /* the loop below without its tests; the masks are 0 or -1 */
+        for (size_t e = 0; e < m; e++) {
+            ch[e].np = 3;
+            PX[nv] = SX[e], PY[nv] = SY[e], nv++;
+            PX[nv] = E.p0x[e], PY[nv] = E.p0y[e], nv -= (size_t)E.w0[e];
+            PX[nv] = E.p1x[e], PY[nv] = E.p1y[e], nv -= (size_t)E.w1[e];
+        }
+    }
+    for (size_t e = 0; e < m && !plain; e++) {
         double b0x = E.p0x[e], b0y = E.p0y[e], b1x = E.p1x[e], b1y = E.p1y[e];
         int w0 = E.w0[e] != 0, w1 = E.w1[e] != 0, ok = E.ok[e] != 0;
         ch[e].np = 3;
@@ -1449,18 +1492,30 @@ static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m,
         PX[nv] = b1x, PY[nv] = b1y, nv += (size_t)w1;
     }
     /* emit_if's merge: a vertex within tol (both coordinates) of the last
-     * one kept is dropped.  With no two consecutive wanted vertices that
-     * close, the usual case, every one is kept; else the merge is made one
-     * vertex after the other (the last one kept in registers) */
-    v4l near = {0, 0, 0, 0};
-    const v4l next = {1, 2, 3, 4};
+     * one kept is dropped, and finish's, of the last with the first.  With
+     * no two consecutive wanted vertices that close (the pair of the last
+     * and the first included), the usual case, every one is kept, and the
+     * star test below is made in the same pass; else the merge is made one
+     * vertex after the other (the last one kept in registers) and the star
+     * test on what it leaves.  Star-shaped: every edge counter-clockwise,
+     * one turn; and (a box domain) strictly inside the domain.  Edges (q,
+     * q + 1), four at a time, with vertex n a copy of vertex 0 (the buffers
+     * run far past the polygon; lanes past n are masked) */
+    const cvt_domain *dom = B->dom;
+    const double x0 = dom->xmin - g[0] + tol, x1 = dom->xmax - g[0] - tol;
+    const double y0 = dom->ymin - g[1] + tol, y1 = dom->ymax - g[1] - tol;
     const v4d tv = {tol, tol, tol, tol};
-    for (size_t q = 0; q + 1 < nv; q += 4) {
-        /* pairs (q + l, q + l + 1), lanes past the last pair masked (the
-         * buffer runs far past the polygon) */
-        v4d dx = load4(PX + q + 1) - load4(PX + q), dy = load4(PY + q + 1) - load4(PY + q);
-        near |= (vabs(dx) <= tv) & (vabs(dy) <= tv) & (next + (long long)q < (long long)nv);
+    const v4l lane = {0, 1, 2, 3};
+    v4l near = {0, 0, 0, 0}, okv = {-1, -1, -1, -1}, turnv = {0, 0, 0, 0};
+    PX[nv] = PX[0], PY[nv] = PY[0];
+    for (size_t q = 0; q < nv; q += 4) {
+        v4d px = load4(PX + q), py = load4(PY + q), x = load4(PX + q + 1), y = load4(PY + q + 1);
+        v4l live = lane + (long long)q < (long long)nv;
+        near |= (vabs(x - px) <= tv) & (vabs(y - py) <= tv) & live;
+        okv &= ((px * y - py * x > 0) & (x > x0) & (x < x1) & (y > y0) & (y < y1)) | ~live;
+        turnv += (py < 0) & (y >= 0) & live & 1;
     }
+    size_t n = nv;
     if (near[0] | near[1] | near[2] | near[3]) {
         size_t k = 1;
         double lx = PX[0], ly = PY[0];
@@ -1470,29 +1525,22 @@ static int dual_poly(builder *B, const double *g, const cvt_idx *ring, size_t m,
             PX[k] = x, PY[k] = y, k += (size_t)keep;
             lx = keep ? x : lx, ly = keep ? y : ly;
         }
-        nv = k;
+        a->n = k;
+        finish(a, tol);
+        n = a->n;
+        if (n < 3 || a->overflow || n + 4 > a->cap) return 0;
+        double *X = a->x, *Y = a->y;
+        X[n] = X[0], Y[n] = Y[0];
+        okv = (v4l){-1, -1, -1, -1}, turnv = (v4l){0, 0, 0, 0};
+        for (size_t q = 0; q < n; q += 4) {
+            v4d px = load4(X + q), py = load4(Y + q), x = load4(X + q + 1), y = load4(Y + q + 1);
+            v4l live = lane + (long long)q < (long long)n;
+            okv &= ((px * y - py * x > 0) & (x > x0) & (x < x1) & (y > y0) & (y < y1)) | ~live;
+            turnv += (py < 0) & (y >= 0) & live & 1;
+        }
     }
-    a->n = nv;
-    finish(a, tol);
-    size_t n = a->n;
+    a->n = n;
     if (n < 3 || a->overflow || n + 4 > a->cap) return 0;
-    /* star-shaped: every edge counter-clockwise, one turn; and (a box
-     * domain) strictly inside the domain.  Edges (q, q + 1), four at a
-     * time, with vertex n a copy of vertex 0 (the buffers run far past
-     * the polygon; lanes past n are masked) */
-    const cvt_domain *dom = B->dom;
-    const double x0 = dom->xmin - g[0] + tol, x1 = dom->xmax - g[0] - tol;
-    const double y0 = dom->ymin - g[1] + tol, y1 = dom->ymax - g[1] - tol;
-    double *X = a->x, *Y = a->y;
-    X[n] = X[0], Y[n] = Y[0];
-    v4l okv = {-1, -1, -1, -1}, turnv = {0, 0, 0, 0};
-    const v4l lane = {0, 1, 2, 3};
-    for (size_t q = 0; q < n; q += 4) {
-        v4d px = load4(X + q), py = load4(Y + q), x = load4(X + q + 1), y = load4(Y + q + 1);
-        v4l live = lane + (long long)q < (long long)n;
-        okv &= ((px * y - py * x > 0) & (x > x0) & (x < x1) & (y > y0) & (y < y1)) | ~live;
-        turnv += (py < 0) & (y >= 0) & live & 1;
-    }
     int ok = (okv[0] & okv[1] & okv[2] & okv[3]) != 0;
     long long turns = turnv[0] + turnv[1] + turnv[2] + turnv[3];
     return ok && turns == 1 && (B->box || inside_domain(B, a, g));
@@ -1506,19 +1554,20 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
 {
     const double *xy = B->dt->xy;
     chain ch[DUAL_MAX];
-    double cx[DUAL_MAX], cy[DUAL_MAX];
+    double cx[EB_MAX + 1], cy[EB_MAX + 1];
     if (m < 3 || m > DUAL_MAX) return 0;
-    /* the ring relative to x_i, then the centres: a tie (a grid's sliding
-     * squares) fails here */
-    double rx[DUAL_MAX], ry[DUAL_MAX];
+    /* the ring relative to x_i, then the centres (pad_dual's layout): a
+     * tie (a grid's sliding squares) fails here */
+    double rx[EB_MAX + 1], ry[EB_MAX + 1];
     for (size_t e = 0; e < m; e++) {
         const double *p = xy + 2 * (size_t)ring[e];
         rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
     }
     for (size_t e = 0, f = 1; e < m; e++, f = f + 1 == m ? 0 : f + 1)
-        if (!centre3(rx[e], ry[e], rx[f], ry[f], cx + e, cy + e)) return 0;
-    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy, NULL)) return 0;
-    return inside_all(B, a, ch, rx, ry, cx, cy, m, B->tol, box);
+        if (!centre3(rx[e], ry[e], rx[f], ry[f], cx + 1 + e, cy + 1 + e)) return 0;
+    pad_dual(rx, ry, cx, cy, m);
+    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy, NULL, NULL)) return 0;
+    return inside_all(B, a, ch, rx, ry, cx + 1, cy + 1, m, B->tol, box);
 }
 
 /* The state of triangle t (tstate), made on first use: TRI_GOOD when its
@@ -1557,17 +1606,14 @@ static unsigned tri_square(builder *B, cvt_idx t)
     if (centre3(px, py, qx, qy, &cx, &cy)) {
         double r = linf(cx, cy), rp = linf(cx - px, cy - py), rq = linf(cx - qx, cy - qy);
         r = r > rp ? r : rp, r = r > rq ? r : rq;
-        /* tol is 64 DBL_EPSILON times the domain's larger side */
-        if (r <= 4.0 * (tol / (64.0 * DBL_EPSILON))) {
+        if (r <= B->rmax) {
             const double R = r + 5 * tol, m = R + tol;
             /* the bucket range, bucket_x and bucket_y on the four sides
              * at once (the same expressions lane by lane) */
             const v4d side = {x0 + cx - m, x0 + cx + m, y0 + cy - m, y0 + cy + m};
-            const v4d gorg = {gr->x0, gr->x0, gr->y0, gr->y0}, gin = {gr->ix, gr->ix, gr->iy, gr->iy};
-            const v4d top = {(double)(gr->nx - 1), (double)(gr->nx - 1), (double)(gr->ny - 1),
-                             (double)(gr->ny - 1)};
+            const v4d top = B->gtop;
             const v4d zero = {0, 0, 0, 0};
-            v4d f = (side - gorg) * gin;
+            v4d f = (side - B->gorg) * B->gin;
             f = vsel(f <= zero, zero, vsel(f >= top, top, f));
             v4l b = __builtin_convertvector(f, v4l);
             const size_t bx0 = (size_t)b[0], bx1 = (size_t)b[1], by0 = (size_t)b[2], by1 = (size_t)b[3];
@@ -1576,26 +1622,31 @@ static unsigned tri_square(builder *B, cvt_idx t)
              * are those above), so the square holds no other generator
              * when it holds three.  Two slots at a time, (x, y, x, y) in a
              * vector: each lane pair of a point inside the square adds -1
-             * twice; a row's odd last slot reads the next one, masked (the
-             * grid's coordinates are followed by its bucket starts in
-             * c->cc).  More than GRID_MAX_SCAN slots: TRI_BAD. */
+             * twice; a row's odd last slot alone, by the same expressions.
+             * More than GRID_MAX_SCAN slots: TRI_BAD. */
             const double lx = cx - R, hx = cx + R, ly = cy - R, hy = cy + R;
             const v4d lo = {lx, ly, lx, ly}, hi = {hx, hy, hx, hy}, org = {x0, y0, x0, y0};
-            const v4l pair = {1, 0, 3, 2}, half = {0, 0, 1, 1};
+            const v4l pair = {1, 0, 3, 2};
             v4l in = {0, 0, 0, 0};
+            long long one = 0;
             size_t scan = 0;
             for (size_t y = by0; y <= by1 && scan <= GRID_MAX_SCAN; y++) {
                 long long q0 = (long long)gr->start[y * gr->nx + bx0];
                 long long q1 = (long long)gr->start[y * gr->nx + bx1 + 1];
                 scan += (size_t)(q1 - q0);
                 if (scan > GRID_MAX_SCAN) break;
-                for (long long q = q0; q < q1; q += 2) {
+                long long qe = q0 + ((q1 - q0) & ~1LL);
+                for (long long q = q0; q < qe; q += 2) {
                     v4d d = load4(gr->xy + 2 * q) - org;
                     v4l k = (d >= lo) & (d <= hi);
-                    in += k & __builtin_shuffle(k, pair) & (half + q < q1);
+                    in += k & __builtin_shuffle(k, pair);
+                }
+                if (qe < q1) {
+                    double dx = gr->xy[2 * qe] - x0, dy = gr->xy[2 * qe + 1] - y0;
+                    one += (dx >= lx) & (dx <= hx) & (dy >= ly) & (dy <= hy);
                 }
             }
-            long long inside = -(in[0] + in[1] + in[2] + in[3]) / 2;
+            long long inside = -(in[0] + in[1] + in[2] + in[3]) / 2 + one;
             if (scan <= GRID_MAX_SCAN) st = inside == 3 ? TRI_GOOD : inside > 3 ? TRI_NEAR : TRI_BAD;
         }
     }
@@ -1609,7 +1660,10 @@ static unsigned tri_square(builder *B, cvt_idx t)
  * (or anything is unusual), and cell_of walks it itself. */
 typedef struct fan {
     cvt_idx ring[DUAL_MAX], tri[DUAL_MAX];
-    unsigned char corner[DUAL_MAX]; /* x_i's corner in tri[e] */
+    /* vertex 0 of tri[e] (x_i, j_e, j_{e+1} counter-clockwise, x_i at
+     * corner k) is x_i (k = 0), j_{e+1} (k = 1) or j_e (k = 2): org[e]
+     * = 0, e + 2 or e + 1, its slot in dual_fast's ox */
+    unsigned char org[DUAL_MAX];
     size_t m;
 } fan;
 
@@ -1646,7 +1700,8 @@ static int inside_lines(const chain *ch, size_t m, const poly *a, double tol)
  * are those of TRI_GOOD triangles, which hold no other generator, so by
  * the argument at tri_square nothing else takes a part of it.  *done = 1
  * when the cell is made; 0 when the general way must make it (c not
- * unique, the polygon failing a check, a crowded square). */
+ * unique, the polygon failing a check, a crowded square).  rx, ry, cx, cy:
+ * the fan's ring and centres in pad_dual's layout. */
 static cvt_status flip_cell(builder *B, const double *g, const fan *F, size_t e,
                             const double *rx, const double *ry, const double *cx,
                             const double *cy, poly *a, poly *b, int *done)
@@ -1662,25 +1717,25 @@ static cvt_status flip_cell(builder *B, const double *g, const fan *F, size_t e,
     /* the ring from j_{e+1} round to j_{e-1}, and its centres: those of
      * the fan's triangles (j_k, j_{k+1}) for k = e+1 .. e-2, then c */
     cvt_idx ring[DUAL_MAX];
-    double rx2[DUAL_MAX + 1], ry2[DUAL_MAX + 1], cx2[DUAL_MAX], cy2[DUAL_MAX];
+    double rx2[EB_MAX + 1], ry2[EB_MAX + 1], cx2[EB_MAX + 1], cy2[EB_MAX + 1];
     const size_t n2 = m - 1;
     for (size_t k = 0; k < n2; k++) {
         size_t o = (e + 1 + k) % m;
         ring[k] = F->ring[o], rx2[k] = rx[o], ry2[k] = ry[o];
-        cx2[k] = cx[o], cy2[k] = cy[o];
+        cx2[k + 1] = cx[o + 1], cy2[k + 1] = cy[o + 1];
     }
-    rx2[n2] = rx2[0], ry2[n2] = ry2[0];
     const double dx = rx2[n2 - 1], dy = ry2[n2 - 1], fx = rx2[0], fy = ry2[0];
     double ccx, ccy;
     if (!centre3(dx, dy, fx, fy, &ccx, &ccy)) return CVT_OK;
-    cx2[n2 - 1] = ccx, cy2[n2 - 1] = ccy;
+    cx2[n2] = ccx, cy2[n2] = ccy;
+    pad_dual(rx2, ry2, cx2, cy2, n2);
     chain ch[DUAL_MAX];
-    if (!dual_poly(B, g, ring, n2, a, ch, rx2, ry2, cx2, cy2, NULL)) return CVT_OK;
+    if (!dual_poly(B, g, ring, n2, a, ch, rx2, ry2, cx2, cy2, NULL, NULL)) return CVT_OK;
     if (!inside_lines(ch, n2, a, tol)) return CVT_OK;
     /* the generators in c's square, relative to x_i */
     double r = linf(ccx, ccy), rd = linf(ccx - dx, ccy - dy), rf = linf(ccx - fx, ccy - fy);
     r = r > rd ? r : rd, r = r > rf ? r : rf;
-    if (!(r <= 4.0 * (tol / (64.0 * DBL_EPSILON)))) return CVT_OK;
+    if (!(r <= B->rmax)) return CVT_OK;
     const double R = r + 5 * tol, mg = R + tol;
     const double lx = ccx - R, hx = ccx + R, ly = ccy - R, hy = ccy + R;
     size_t bx0 = bucket_x(gr, g[0] + ccx - mg), bx1 = bucket_x(gr, g[0] + ccx + mg);
@@ -1723,7 +1778,10 @@ static cvt_status dual_fast(builder *B, const double *g, const fan *F, poly *a, 
     const double *xy = B->dt->xy;
     const double tol = B->tol;
     chain ch[DUAL_MAX];
-    double cx[DUAL_MAX], cy[DUAL_MAX], rx[DUAL_MAX + 1], ry[DUAL_MAX + 1];
+    /* the ring at ox + 1, after the origin (see below), and the centres, in
+     * pad_dual's layout */
+    double cx[EB_MAX + 1], cy[EB_MAX + 1], ox[EB_MAX + 2], oy[EB_MAX + 2];
+    double *rx = ox + 1, *ry = oy + 1;
     *done = 0;
     if (m < 3 || m > DUAL_MAX) return CVT_OK;
     /* the ring first: tri_square then finds its vertices in cache */
@@ -1740,69 +1798,91 @@ static cvt_status dual_fast(builder *B, const double *g, const fan *F, poly *a, 
         if (st == TRI_BAD) return CVT_OK;
         near |= st == TRI_NEAR;
     }
-    /* vertex 0 of tri[e] (x_i, j_e, j_{e+1} counter-clockwise, x_i at
-     * corner k) is x_i (k = 0), j_{e+1} (k = 1) or j_e (k = 2), at
-     * ox[0] = 0 or ox[1 + e + (k == 1)]: the choice indexes the array (a
-     * coin toss for the predictor) */
-    double ox[DUAL_MAX + 2], oy[DUAL_MAX + 2];
+    /* vertex 0 of tri[e] is at ox[F->org[e]]: 0 (x_i), rx[e] or rx[e + 1];
+     * the choice indexes the array (a coin toss for the predictor) */
     ox[0] = oy[0] = 0.0;
-    memcpy(ox + 1, rx, (m + 1) * sizeof *rx);
-    memcpy(oy + 1, ry, (m + 1) * sizeof *ry);
     for (size_t e = 0; e < m; e++) {
-        unsigned k = F->corner[e];
-        size_t o = (size_t)(k != 0) * (1 + e + (k == 1));
-        cx[e] = ox[o] + B->tc[2 * (size_t)tri[e]], cy[e] = oy[o] + B->tc[2 * (size_t)tri[e] + 1];
+        size_t o = F->org[e];
+        cx[e + 1] = ox[o] + B->tc[2 * (size_t)tri[e]];
+        cy[e + 1] = oy[o] + B->tc[2 * (size_t)tri[e] + 1];
     }
+    pad_dual(rx, ry, cx, cy, m);
     /* with a TRI_NEAR triangle the general way makes the cell, unless an
      * edge walks backwards (flip_cell) */
     size_t back;
-    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy, &back))
+    int three;
+    if (!dual_poly(B, g, ring, m, a, ch, rx, ry, cx, cy, &back, &three))
         return back < m && near ? flip_cell(B, g, F, back, rx, ry, cx, cy, a, b, done) : CVT_OK;
-    *done = !near && inside_lines(ch, m, a, tol);
+    /* with no one-piece chain inside_lines has nothing to test */
+    *done = !near && (three || inside_lines(ch, m, a, tol));
     return CVT_OK;
 }
 
-enum { BATCH = 4 };
+enum { BATCH = 4 }; /* walk_fans writes its four walks out */
 
 /* The fans of ids[0..k) (CVT_NONE: none), walked side by side, so that the
  * loads of the k walks (each waits on the one before it) overlap; what the
  * cells will read of each ring vertex and triangle is asked for on the
  * way.  The ring comes as cell_of's own walk gives it. */
-static void walk_fans(const builder *B, const cvt_idx *ids, size_t k, fan *F)
+/* One step of walk q: from triangle *u about x_i, its ring vertex and
+ * triangle into f at *m; *live = 0 when the walk is over (closed: back at
+ * t0) or fails (open fan, too long, not x_i's triangle: *m = 0). */
+static inline __attribute__((always_inline)) void fan_step(
+    const cvt_idx *restrict tv, const cvt_idx *restrict ta, size_t nt, const double *xy,
+    const double *tc, const unsigned char *ts, cvt_idx i, cvt_idx t0, cvt_idx *u, size_t *m,
+    int *live, fan *restrict f)
+{
+    cvt_idx t = *u;
+    size_t mm = *m;
+    const cvt_idx *v = tv + 3 * (size_t)t;
+    int e1 = v[1] == i, e2 = v[2] == i;
+    if (t >= nt || !((v[0] == i) | e1 | e2) || mm == DUAL_MAX) {
+        *m = 0, *live = 0;
+        return;
+    }
+    int nk = 1 + e1 - e2;
+    cvt_idx j = v[nk];
+    f->ring[mm] = j, f->tri[mm] = t, *m = mm + 1;
+    f->org[mm] = (unsigned char)((e1 | e2) * (1 + (int)mm + e1));
+    __builtin_prefetch(xy + 2 * (size_t)j);
+    __builtin_prefetch(tc + 2 * (size_t)t);
+    __builtin_prefetch(ts + t);
+    cvt_idx nx = ta[3 * (size_t)t + nk];
+    *u = nx;
+    *live = nx != t0;
+}
+
+static void walk_fans(const builder *B, const cvt_idx *ids, size_t k, fan *restrict F)
 {
     const cvt_dt *dt = B->dt;
-    const cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
+    const cvt_idx *restrict tv = dt->tri_v, *restrict ta = dt->tri_adj;
+    const double *xy = dt->xy, *tc = B->tc;
+    const unsigned char *ts = B->tstate;
     const size_t nt = dt->n_tri;
-    cvt_idx t[BATCH], t0[BATCH];
-    int live[BATCH], left = 0;
-    for (size_t q = 0; q < k; q++) {
-        F[q].m = 0, live[q] = 0;
+    /* each walk's state in scalars (the fans' stores cannot change them),
+     * the four walks written out */
+    cvt_idx t[BATCH], t0[BATCH], id[BATCH];
+    size_t mm[BATCH];
+    int live[BATCH];
+    for (size_t q = 0; q < BATCH; q++) {
+        mm[q] = 0, live[q] = 0, t[q] = t0[q] = 0, id[q] = CVT_NONE;
+        if (q >= k) continue;
         cvt_idx i = ids[q];
+        id[q] = i;
         if (i == CVT_NONE || dt->dup_of[i] != i) continue;
-        t[q] = t0[q] = dt->vert_tri[i], live[q] = 1, left++;
+        t[q] = t0[q] = dt->vert_tri[i], live[q] = 1;
     }
-    while (left) {
-        for (size_t q = 0; q < k; q++) {
-            if (!live[q]) continue;
-            cvt_idx i = ids[q], u = t[q];
-            size_t m = F[q].m;
-            const cvt_idx *v = tv + 3 * (size_t)u;
-            int e1 = v[1] == i, e2 = v[2] == i;
-            if (u >= nt || !((v[0] == i) | e1 | e2) || m == DUAL_MAX) {
-                F[q].m = 0, live[q] = 0, left--;
-                continue;
-            }
-            int nk = 1 + e1 - e2;
-            cvt_idx j = v[nk];
-            F[q].ring[m] = j, F[q].tri[m] = u, F[q].m = m + 1;
-            F[q].corner[m] = (unsigned char)(e1 + 2 * e2);
-            __builtin_prefetch(dt->xy + 2 * (size_t)j);
-            __builtin_prefetch(B->tc + 2 * (size_t)u);
-            __builtin_prefetch(B->tstate + u);
-            t[q] = ta[3 * (size_t)u + nk];
-            if (t[q] == t0[q]) live[q] = 0, left--;
-        }
+    cvt_idx u0 = t[0], u1 = t[1], u2 = t[2], u3 = t[3];
+    size_t m0 = 0, m1 = 0, m2 = 0, m3 = 0;
+    int l0 = live[0], l1 = live[1], l2 = live[2], l3 = live[3];
+    while (l0 | l1 | l2 | l3) {
+        if (l0) fan_step(tv, ta, nt, xy, tc, ts, id[0], t0[0], &u0, &m0, &l0, F + 0);
+        if (l1) fan_step(tv, ta, nt, xy, tc, ts, id[1], t0[1], &u1, &m1, &l1, F + 1);
+        if (l2) fan_step(tv, ta, nt, xy, tc, ts, id[2], t0[2], &u2, &m2, &l2, F + 2);
+        if (l3) fan_step(tv, ta, nt, xy, tc, ts, id[3], t0[3], &u3, &m3, &l3, F + 3);
     }
+    mm[0] = m0, mm[1] = m1, mm[2] = m2, mm[3] = m3;
+    for (size_t q = 0; q < k; q++) F[q].m = mm[q];
 }
 
 /* The cell of generator i (stamp s: its place in the order cells are made,
@@ -2005,6 +2085,12 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
     }
     uint32_t *count;
     CVT_TRY(build_grid(&B, &count));
+    /* tol is 64 DBL_EPSILON times the domain's larger side */
+    B.rmax = 4.0 * (B.tol / (64.0 * DBL_EPSILON));
+    B.gorg = (v4d){B.gr.x0, B.gr.x0, B.gr.y0, B.gr.y0};
+    B.gin = (v4d){B.gr.ix, B.gr.ix, B.gr.iy, B.gr.iy};
+    B.gtop = (v4d){(double)(B.gr.nx - 1), (double)(B.gr.nx - 1), (double)(B.gr.ny - 1),
+                   (double)(B.gr.ny - 1)};
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, 16 * n + 64));
     if (numbered_along_curve(dt->xy, n)) {
         /* the generators' own order is as local as the insertion order:
@@ -2037,9 +2123,8 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
         return CVT_OK;
     }
     /* cells are made in insertion order (neighbours are near in memory)
-     * into vx, vy, their sizes in count (in that order) and in start (by
-     * generator)... */
-    for (size_t i = 0; i < n; i++) c->start[i] = 0;
+     * into vx, vy, where each begins kept in count (in that order; a
+     * duplicate's is empty)... */
     size_t cur = 0, made = 0;
     fan F[BATCH];
     for (size_t k = 0; k < n; k++) {
@@ -2061,47 +2146,39 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
                 __builtin_prefetch(B.tstate + t);
             }
         }
-        count[k] = 0;
+        count[k] = (uint32_t)cur;
         if (dt->dup_of[i] != i) continue;
-        size_t c0 = cur;
         CVT_TRY(cell_of(&B, i, (uint32_t)(k + 1), &cur, F + k % BATCH));
-        c->start[i] = (cvt_idx)(cur - c0);
-        count[k] = (uint32_t)(cur - c0);
         made++;
     }
     /* ...then moved into generator order in the scratch arrays, which
-     * become the output (the two pairs of buffers swap roles): offsets by
-     * generator, then the cells read in the order they were made and
-     * written where they belong */
+     * become the output (the two pairs of buffers swap roles): each
+     * generator's place in that order first (in start), then the cells
+     * gathered by generator, read where they were made and written one
+     * after the other (random reads, asked for ahead, cost less than
+     * random writes) */
     if (cur + 8 > c->cap_s / 2) {
         size_t c1 = c->cap_s, c2 = c->cap_s;
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->sx, &c1, 2 * (cur + 8), sizeof(double)));
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->sy, &c2, 2 * (cur + 8), sizeof(double)));
         c->cap_s = c1 < c2 ? c1 : c2;
     }
+    for (size_t k = 0; k < n; k++) c->start[dt->order[k]] = (cvt_idx)k;
     size_t pos = 0;
     for (size_t i = 0; i < n; i++) {
-        size_t k = c->start[i];
-        c->start[i] = (cvt_idx)pos;
-        pos += k;
-    }
-    /* the places of the cells, in the order they were made, first (the
-     * flood's vertex marks are free now): loads that wait on nothing */
-    uint32_t *place = B.vmark;
-    for (size_t k = 0; k < n; k++) place[k] = c->start[dt->order[k]];
-    for (size_t k = 0, src = 0; k < n; k++) {
-        if (k + 16 < n) {
-            /* the places of the cells to come are far apart: asked for
-             * ahead */
-            __builtin_prefetch(c->sx + place[k + 16], 1);
-            __builtin_prefetch(c->sy + place[k + 16], 1);
+        if (i + 32 < n) __builtin_prefetch(count + c->start[i + 32]);
+        if (i + 16 < n) {
+            size_t f = count[c->start[i + 16]];
+            __builtin_prefetch(c->vx + f);
+            __builtin_prefetch(c->vy + f);
         }
-        size_t m = count[k];
+        size_t k = c->start[i];
+        size_t src = count[k], m = (k + 1 < n ? count[k + 1] : cur) - src;
+        c->start[i] = (cvt_idx)pos;
         if (!m) continue;
-        size_t dst = place[k];
-        copy_cell(c->sx + dst, c->vx + src, m);
-        copy_cell(c->sy + dst, c->vy + src, m);
-        src += m;
+        copy_cell(c->sx + pos, c->vx + src, m);
+        copy_cell(c->sy + pos, c->vy + src, m);
+        pos += m;
     }
     c->start[n] = (cvt_idx)pos;
     double *tmp = c->vx;
