@@ -485,8 +485,14 @@ static cvt_status integrate_uniform(const cvt_cells *cells,
 
 enum { TASK_MOMENTS = 1, TASK_EINF_X = 2, TASK_EINF_Y = 4 };
 /* points a block holds (a multiple of CVT_DENSITY_BLOCK is not needed:
- * every slice is a multiple of 8), and the most tasks */
-#define QB_POINTS 512
+ * every slice is a multiple of 8), and the most tasks.  A block is flushed
+ * when the next whole cell does not fit, and its rows are padded to a
+ * multiple of 8 tasks, whose points are evaluated too: with 512 points a
+ * degree-10 rule (25 points) held 16 tasks, two 6-triangle cells filled 12
+ * of them, and a costly density took 18% longer than before blocks; 2048
+ * leaves a few per cent (the same results: a task's sums do not depend on
+ * its block). */
+#define QB_POINTS 2048
 #define QB_TASKS 128
 
 typedef double v4d __attribute__((vector_size(4 * sizeof(double))));
