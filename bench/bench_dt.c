@@ -14,8 +14,9 @@
  * (the triangulation's live bytes at their peak, through a counting
  * allocator, plus 16 bytes a point for the caller's coordinates), and the
  * speed of qhull ("d Qt Qbb Qc Qz", construction only, freeing excluded) on
- * the same points as a ratio, and for uniform points the L-infinity build
- * (cvt_insquare, the same code path) as a time ratio to the L2 one, checked
+ * the same points as a ratio, and for every set but the renumbered one the
+ * L-infinity build (cvt_insquare, the same code path; one run on the lines,
+ * which take seconds) as a time ratio to the L2 one, checked
  * with cvt_dt_check up to 1e6, and the work per point of both builds (walk
  * steps, predicate calls, L-inf cavity shrinks and flips).  qhull runs up to
  * 1e6 points, once at 1e6.
@@ -115,10 +116,11 @@ static void c_free(void *ctx, void *q)
 /* ---- point sets ---- */
 
 typedef enum {
-    SET_UNIFORM, SET_UNIFORM_SORTED, SET_CLUSTERED, SET_GRID, SET_JITTER, SET_BOUNDARY
+    SET_UNIFORM, SET_UNIFORM_SORTED, SET_CLUSTERED, SET_LINES, SET_GRID, SET_JITTER,
+    SET_BOUNDARY
 } set_kind;
 static const char *set_name[] = {"uniform", "uniform, numbered in Hilbert order",
-                                 "gaussian clusters", "integer grid",
+                                 "gaussian clusters", "ten vertical lines", "integer grid",
                                  "jittered grid (Lloyd-like)",
                                  "jittered grid, boundary on the square"};
 
@@ -166,6 +168,14 @@ static void make_set(pset *s, set_kind kind, size_t n, uint64_t seed)
         cvt_dt_free(&dt);
         break;
     }
+    case SET_LINES:
+        /* x on one of ten lines, y uniform: shared coordinates everywhere,
+         * the L-inf triangulation's hardest case (its settling pass) */
+        for (size_t i = 0; i < n; i++) {
+            xy[2 * i] = 0.05 + 0.1 * (double)(cvt_rng_next(&r) % 10);
+            xy[2 * i + 1] = cvt_rng_uniform(&r);
+        }
+        break;
     case SET_CLUSTERED: {
         /* 20 gaussian clusters, standard deviations 0.002 .. 0.2 */
         double cx[20], cy[20], sd[20];
@@ -335,8 +345,13 @@ static int bench_set(set_kind kind, size_t n, int do_rebuild, int qhull_runs,
         cvt_dt_free(&dt);
     }
 
-    if (kind == SET_UNIFORM) {
+    if (kind != SET_UNIFORM_SORTED) {
+        /* the rebuilds above moved the points: the set afresh */
+        free(s.xy);
+        make_set(&s, kind, n, seed);
         double tl[RUNS];
+        /* the lines take seconds in L-inf: one run */
+        if (kind == SET_LINES) runs = 1;
         for (int k = 0; k < runs; k++) {
             cvt_dt dt;
             cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
@@ -393,12 +408,14 @@ int main(void)
         {SET_UNIFORM, 10000, 1, 3},    {SET_UNIFORM, 100000, 1, 3},
         {SET_UNIFORM, 1000000, 1, 1},  {SET_UNIFORM, 4000000, 1, 0},
         {SET_UNIFORM_SORTED, 1000000, 0, 0},
-        {SET_CLUSTERED, 1000000, 1, 1}, {SET_GRID, 1000000, 1, 1},
+        {SET_CLUSTERED, 1000000, 1, 1}, {SET_LINES, 200000, 0, 0},
+        {SET_GRID, 1000000, 1, 1},
         {SET_JITTER, 1000000, 1, 0},   {SET_BOUNDARY, 1000000, 1, 0}};
     static const job small[] = {
         {SET_UNIFORM, 1000, 1, 3},    {SET_UNIFORM, 10000, 1, 3},
         {SET_UNIFORM_SORTED, 10000, 0, 0},
-        {SET_CLUSTERED, 10000, 1, 1}, {SET_GRID, 10000, 1, 1},
+        {SET_CLUSTERED, 10000, 1, 1}, {SET_LINES, 10000, 0, 0},
+        {SET_GRID, 10000, 1, 1},
         {SET_JITTER, 10000, 1, 0},    {SET_BOUNDARY, 10000, 1, 0}};
     const job *jobs = quick ? small : full;
     size_t njobs = quick ? sizeof small / sizeof *small : sizeof full / sizeof *full;
@@ -412,7 +429,7 @@ int main(void)
                        1000 + j, &rows[j]) ||
             !rows[j].ok)
             fail = 1;
-        nrun[j] = jobs[j].kind <= SET_CLUSTERED
+        nrun[j] = jobs[j].kind <= SET_LINES
                       ? jobs[j].n
                       : (size_t)llround(sqrt((double)jobs[j].n)) *
                             (size_t)llround(sqrt((double)jobs[j].n));
@@ -428,8 +445,9 @@ int main(void)
            "triangle that turned over). "
            "Memory: peak live bytes of the triangulation's arrays per point plus 16 for the "
            "coordinates; allocs: allocator calls of one build.  qhull: `d Qt Qbb Qc Qz`, "
-           "construction only.  L-inf: the L-infinity build of the same points (uniform sets), "
-           "and its time over the L2 build's.\n\n", RUNS);
+           "construction only.  L-inf: the L-infinity build of the same points (one run on the "
+           "ten lines), and its time over the L2 build's: sets with shared coordinates "
+           "cost more there (ties, and the settling pass of cvt_dt.c).\n\n", RUNS);
     printf("| points | N | build | sort | rebuild | flips | out | bytes/pt | allocs | qhull | "
            "build/qhull | L-inf | L-inf/L2 time |\n");
     printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
