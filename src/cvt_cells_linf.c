@@ -41,7 +41,8 @@
  * The fast path (dual_fast), taken by nearly every cell of an L-inf
  * Delaunay triangulation: when every triangle of the fan has a unique
  * circumsquare that holds no generator but its own three (tri_square, made
- * once per triangle, with its centre, for the three cells that read it),
+ * for every triangle first, with its centre, for the three cells that read
+ * it),
  * the fan's polygon needs only its own checks (dual_poly): the squares'
  * emptiness stands for both inside_all's ring test and the certificate.
  * The fans are walked four at a time ahead of their cells (walk_fans).
@@ -813,7 +814,7 @@ static cvt_status room_for_cut(cvt_cells *c, poly *a, poly *b)
     return CVT_OK;
 }
 
-/* A bucket grid over the domain's box, ~2 generators a bucket (duplicates
+/* A bucket grid over the domain's box, ~1 generator a bucket (duplicates
  * left out): bucket b holds slots [start[b], start[b + 1]), slot q the
  * generator id[q] at (xy[2q], xy[2q + 1]).  Bucket numbers come from one
  * monotone formula, so a coordinate range maps onto a bucket range. */
@@ -856,8 +857,8 @@ typedef struct builder {
     size_t neb;
     double ebx0[EB_MAX], ebx1[EB_MAX], eby0[EB_MAX], eby1[EB_MAX];
     int oct_ok; /* the certificate's octagon is that of the polygon */
-    /* per triangle, made when a fan first meets it (see tri_square):
-     * tstate 0 not yet, TRI_BAD, or TRI_GOOD with the centre of its
+    /* per triangle, made for all before the cells (see tri_square):
+     * tstate TRI_BAD, or TRI_GOOD with the centre of its
      * circumsquare relative to its vertex 0 in tc[2t], tc[2t + 1]; or
      * TRI_NEAR, a TRI_GOOD but for other generators in the square */
     unsigned char *tstate;
@@ -886,7 +887,10 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     grid *gr = &B->gr;
     size_t n = dt->n_points, nt = dt->n_tri;
     double w = dom->xmax - dom->xmin, h = dom->ymax - dom->ymin;
-    double nb = (double)n / 2.0 + 1.0;
+    /* one generator a bucket: tri_square's squares, the most scanned,
+     * span two or three buckets a side, and coarser buckets mostly add
+     * points outside them */
+    double nb = (double)n + 1.0;
     double fx = sqrt(nb * w / h);
     gr->nx = fx < 1 ? 1 : fx > 1e6 ? 1000000 : (size_t)fx;
     double fy = nb / (double)gr->nx;
@@ -1570,9 +1574,10 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
     return inside_all(B, a, ch, rx, ry, cx + 1, cy + 1, m, B->tol, box);
 }
 
-/* The state of triangle t (tstate), made on first use: TRI_GOOD when its
- * circumsquare is unique (centre3, computed relative to its vertex 0, the
- * centre kept in tc), no larger than 4 times the domain's side, and
+/* The state of triangle t (tstate), made for every triangle before the
+ * cells: TRI_GOOD when its circumsquare is unique (centre3, computed
+ * relative to its vertex 0, the centre kept in tc), no larger than 4 times
+ * the domain's side, and
  * no generator but its three vertices lies in that square grown by 5 tol;
  * else TRI_BAD.  The grid holds every generator, and a square whose
  * buckets hold more than GRID_MAX_SCAN of them is TRI_BAD too (the cells
@@ -1790,14 +1795,12 @@ static cvt_status dual_fast(builder *B, const double *g, const fan *F, poly *a, 
         rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
     }
     rx[m] = rx[0], ry[m] = ry[0];
-    int near = 0;
-    for (size_t e = 0; e < m; e++) {
-        cvt_idx t = tri[e];
-        unsigned st = B->tstate[t];
-        if (st == 0) st = tri_square(B, t);
-        if (st == TRI_BAD) return CVT_OK;
-        near |= st == TRI_NEAR;
-    }
+    /* the states (made for every triangle before the cells): any TRI_BAD
+     * sends the cell the general way */
+    unsigned st = 0;
+    for (size_t e = 0; e < m; e++) st |= 1u << B->tstate[tri[e]];
+    if (st & (1u << TRI_BAD)) return CVT_OK;
+    int near = (st & (1u << TRI_NEAR)) != 0;
     /* vertex 0 of tri[e] is at ox[F->org[e]]: 0 (x_i), rx[e] or rx[e + 1];
      * the choice indexes the array (a coin toss for the predictor) */
     ox[0] = oy[0] = 0.0;
@@ -2092,6 +2095,17 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
     B.gtop = (v4d){(double)(B.gr.nx - 1), (double)(B.gr.nx - 1), (double)(B.gr.ny - 1),
                    (double)(B.gr.ny - 1)};
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, 16 * n + 64));
+    /* every triangle's state and centre, in triangle order (the slots
+     * were filled in insertion order, so neighbours mostly are near) */
+    const size_t nt = dt->n_tri;
+    enum { TRI_AHEAD = 8 };
+    for (size_t t = 0; t < nt; t++) {
+        if (t + TRI_AHEAD < nt) {
+            const cvt_idx *v = dt->tri_v + 3 * (t + TRI_AHEAD);
+            for (int q = 0; q < 3; q++) __builtin_prefetch(dt->xy + 2 * (size_t)v[q]);
+        }
+        tri_square(&B, (cvt_idx)t);
+    }
     if (numbered_along_curve(dt->xy, n)) {
         /* the generators' own order is as local as the insertion order:
          * cells made in it and written where they belong */
