@@ -2073,7 +2073,9 @@ static int numbered_along_curve(const double *xy, size_t n)
     return step < 8.0 * spacing * (double)(n - 1);
 }
 
-cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
+/* The cells of dt's generators in their own order, which is taken to be
+ * local (neighbours near in memory), each cell written where it belongs. */
+static cvt_status build_in_order(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
 {
     size_t n = dt->n_points;
     double w = dom->xmax - dom->xmin, h = dom->ymax - dom->ymin;
@@ -2106,92 +2108,128 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
         }
         tri_square(&B, (cvt_idx)t);
     }
-    if (numbered_along_curve(dt->xy, n)) {
-        /* the generators' own order is as local as the insertion order:
-         * cells made in it and written where they belong */
-        size_t cur = 0, made = 0;
-        fan F[BATCH];
-        cvt_idx ids[BATCH];
-        for (size_t i0 = 0; i0 < n; i0 += BATCH) {
-            size_t kb = n - i0 < BATCH ? n - i0 : BATCH;
-            for (size_t q = 0; q < kb; q++) ids[q] = (cvt_idx)(i0 + q);
-            walk_fans(&B, ids, kb, F);
-            for (size_t q = 0; q < kb; q++) {
-                size_t i = i0 + q;
-                if (i + 8 < n) {
-                    __builtin_prefetch(dt->vert_tri + i + 8);
-                    cvt_idx t = dt->vert_tri[i + 4];
-                    if (t != CVT_NONE) {
-                        __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
-                        __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
-                    }
-                }
-                c->start[i] = (cvt_idx)cur;
-                if (dt->dup_of[i] != i) continue;
-                CVT_TRY(cell_of(&B, (cvt_idx)i, (uint32_t)(i + 1), &cur, F + q));
-                made++;
-            }
-        }
-        c->start[n] = (cvt_idx)cur;
-        c->n_clipped = made;
-        return CVT_OK;
-    }
-    /* cells are made in insertion order (neighbours are near in memory)
-     * into vx, vy, where each begins kept in count (in that order; a
-     * duplicate's is empty)... */
     size_t cur = 0, made = 0;
     fan F[BATCH];
+    cvt_idx ids[BATCH];
+    for (size_t i0 = 0; i0 < n; i0 += BATCH) {
+        size_t kb = n - i0 < BATCH ? n - i0 : BATCH;
+        for (size_t q = 0; q < kb; q++) ids[q] = (cvt_idx)(i0 + q);
+        walk_fans(&B, ids, kb, F);
+        for (size_t q = 0; q < kb; q++) {
+            size_t i = i0 + q;
+            if (i + 8 < n) {
+                __builtin_prefetch(dt->vert_tri + i + 8);
+                cvt_idx t = dt->vert_tri[i + 4];
+                if (t != CVT_NONE) {
+                    __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
+                    __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
+                }
+            }
+            c->start[i] = (cvt_idx)cur;
+            if (dt->dup_of[i] != i) continue;
+            CVT_TRY(cell_of(&B, (cvt_idx)i, (uint32_t)(i + 1), &cur, F + q));
+            made++;
+        }
+    }
+    c->start[n] = (cvt_idx)cur;
+    c->n_clipped = made;
+    return CVT_OK;
+}
+
+/* dt renumbered in its insertion order (each round follows a Hilbert
+ * curve), into *S: coordinates, triangles' vertices, first triangles,
+ * duplicates, and an order that is the identity; the triangles keep their
+ * slots and their vertices' places, so every cell is made from the same
+ * numbers as in dt (bit for bit the same).  The arrays live in the L2
+ * path's scratch, c->tvx (coordinates) and c->tstart (words: inv, the
+ * new number of each generator; order, n + 1 with room for the rows
+ * after the build; duplicates; first triangles; vertices). */
+static cvt_status renumber(const cvt_dt *dt, cvt_cells *c, cvt_dt *S, cvt_idx **inv)
+{
+    const size_t n = dt->n_points, nq = 3 * (dt->n_tri + dt->n_ghost);
+    const size_t words = n + (n + 1) + n + (n + 1) + nq;
+    if (2 * n > c->cap_t) {
+        size_t c1 = c->cap_t, c2 = c->cap_t;
+        CVT_TRY(cvt_grow(c->alloc, (void **)&c->tvx, &c1, 2 * n, sizeof(double)));
+        CVT_TRY(cvt_grow(c->alloc, (void **)&c->tvy, &c2, 2 * n, sizeof(double)));
+        c->cap_t = c1 < c2 ? c1 : c2;
+    }
+    if (words > c->cap_ts)
+        CVT_TRY(cvt_grow(c->alloc, (void **)&c->tstart, &c->cap_ts, words, sizeof(cvt_idx)));
+    cvt_idx *iv = c->tstart, *ord = iv + n, *dup = ord + n + 1, *vt = dup + n, *tv = vt + n + 1;
+    double *xy = c->tvx;
+    const cvt_idx *order = dt->order;
+    enum { AHEAD = 16 };
     for (size_t k = 0; k < n; k++) {
-        cvt_idx i = dt->order[k];
-        if (k % BATCH == 0) walk_fans(&B, dt->order + k, n - k < BATCH ? n - k : BATCH, F);
-        if (k + 8 < n) {
-            /* the next cells' generators are far apart in memory */
-            cvt_idx f = dt->order[k + 8];
-            __builtin_prefetch(dt->dup_of + f);
+        if (k + AHEAD < n) {
+            cvt_idx f = order[k + AHEAD];
             __builtin_prefetch(dt->xy + 2 * (size_t)f);
             __builtin_prefetch(dt->vert_tri + f);
-            /* and the first triangle of a nearer one's fan (none for a
-             * duplicate) */
-            cvt_idx t = dt->vert_tri[dt->order[k + 4]];
-            if (t != CVT_NONE) {
-                __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
-                __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
-                __builtin_prefetch(B.tc + 2 * (size_t)t);
-                __builtin_prefetch(B.tstate + t);
-            }
+            __builtin_prefetch(iv + f, 1);
         }
-        count[k] = (uint32_t)cur;
-        if (dt->dup_of[i] != i) continue;
-        CVT_TRY(cell_of(&B, i, (uint32_t)(k + 1), &cur, F + k % BATCH));
-        made++;
+        cvt_idx i = order[k];
+        iv[i] = (cvt_idx)k, ord[k] = (cvt_idx)k, vt[k] = dt->vert_tri[i];
+        xy[2 * k] = dt->xy[2 * (size_t)i], xy[2 * k + 1] = dt->xy[2 * (size_t)i + 1];
     }
+    vt[n] = dt->vert_tri[n];
+    for (size_t k = 0; k < n; k++) {
+        if (k + AHEAD < n) __builtin_prefetch(iv + dt->dup_of[order[k + AHEAD]]);
+        dup[k] = iv[dt->dup_of[order[k]]];
+    }
+    /* the infinite vertex keeps its number (n), and so does anything that
+     * is not a generator's */
+    const cvt_idx *src = dt->tri_v;
+    for (size_t q = 0; q < nq; q++) {
+        if (q + 2 * AHEAD < nq && src[q + 2 * AHEAD] < n) __builtin_prefetch(iv + src[q + 2 * AHEAD]);
+        cvt_idx v = src[q];
+        tv[q] = v < n ? iv[v] : v;
+    }
+    *S = *dt;
+    S->xy = xy, S->tri_v = tv, S->vert_tri = vt, S->dup_of = dup, S->order = ord;
+    *inv = iv;
+    return CVT_OK;
+}
+
+cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
+{
+    size_t n = dt->n_points;
+    if (numbered_along_curve(dt->xy, n)) return build_in_order(dt, dom, c);
+    /* generators numbered any other way: walking them in their own order
+     * would jump across the triangulation at every cell, so the cells are
+     * made for the triangulation renumbered in insertion order (every
+     * array they read is then local)... */
+    cvt_dt S;
+    cvt_idx *inv;
+    CVT_TRY(renumber(dt, c, &S, &inv));
+    CVT_TRY(build_in_order(&S, dom, c));
     /* ...then moved into generator order in the scratch arrays, which
-     * become the output (the two pairs of buffers swap roles): each
-     * generator's place in that order first (in start), then the cells
-     * gathered by generator, read where they were made and written one
-     * after the other (random reads, asked for ahead, cost less than
-     * random writes) */
+     * become the output (the two pairs of buffers swap roles): the rows
+     * kept first (in S's order array, n + 1 words), then the cells gathered
+     * by generator, read where they were made and written one after the
+     * other (random reads, asked for ahead, cost less than random writes) */
+    cvt_idx *row = S.order;
+    memcpy(row, c->start, (n + 1) * sizeof *row);
+    size_t cur = row[n];
     if (cur + 8 > c->cap_s / 2) {
         size_t c1 = c->cap_s, c2 = c->cap_s;
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->sx, &c1, 2 * (cur + 8), sizeof(double)));
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->sy, &c2, 2 * (cur + 8), sizeof(double)));
         c->cap_s = c1 < c2 ? c1 : c2;
     }
-    for (size_t k = 0; k < n; k++) c->start[dt->order[k]] = (cvt_idx)k;
     size_t pos = 0;
     for (size_t i = 0; i < n; i++) {
-        if (i + 32 < n) __builtin_prefetch(count + c->start[i + 32]);
+        if (i + 32 < n) __builtin_prefetch(row + inv[i + 32]);
         if (i + 16 < n) {
-            size_t f = count[c->start[i + 16]];
+            size_t f = row[inv[i + 16]];
             __builtin_prefetch(c->vx + f);
             __builtin_prefetch(c->vy + f);
         }
-        size_t k = c->start[i];
-        size_t src = count[k], m = (k + 1 < n ? count[k + 1] : cur) - src;
+        size_t k = inv[i];
+        size_t from = row[k], m = row[k + 1] - from;
         c->start[i] = (cvt_idx)pos;
         if (!m) continue;
-        copy_cell(c->sx + pos, c->vx + src, m);
-        copy_cell(c->sy + pos, c->vy + src, m);
+        copy_cell(c->sx + pos, c->vx + from, m);
+        copy_cell(c->sy + pos, c->vy + from, m);
         pos += m;
     }
     c->start[n] = (cvt_idx)pos;
@@ -2200,6 +2238,5 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
     tmp = c->vy, c->vy = c->sy, c->sy = tmp;
     size_t cv = c->cap_v;
     c->cap_v = c->cap_s, c->cap_s = cv;
-    c->n_clipped = made;
     return CVT_OK;
 }
