@@ -2165,17 +2165,19 @@ static cvt_status renumber(const cvt_dt *dt, cvt_cells *c, cvt_dt *S, cvt_idx **
             cvt_idx f = order[k + AHEAD];
             __builtin_prefetch(dt->xy + 2 * (size_t)f);
             __builtin_prefetch(dt->vert_tri + f);
+            __builtin_prefetch(dt->dup_of + f);
             __builtin_prefetch(iv + f, 1);
         }
         cvt_idx i = order[k];
         iv[i] = (cvt_idx)k, ord[k] = (cvt_idx)k, vt[k] = dt->vert_tri[i];
         xy[2 * k] = dt->xy[2 * (size_t)i], xy[2 * k + 1] = dt->xy[2 * (size_t)i + 1];
+        /* a duplicate's (rare) after the loop, when every number is known */
+        dup[k] = dt->dup_of[i];
     }
     vt[n] = dt->vert_tri[n];
-    for (size_t k = 0; k < n; k++) {
-        if (k + AHEAD < n) __builtin_prefetch(iv + dt->dup_of[order[k + AHEAD]]);
-        dup[k] = iv[dt->dup_of[order[k]]];
-    }
+    for (size_t k = 0; k < n; k++)
+        if (dup[k] != order[k]) dup[k] = iv[dup[k]];
+        else dup[k] = (cvt_idx)k;
     /* the infinite vertex keeps its number (n), and so does anything that
      * is not a generator's */
     const cvt_idx *src = dt->tri_v;
