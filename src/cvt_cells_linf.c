@@ -871,7 +871,8 @@ typedef struct builder {
     v4d gorg, gin, gtop;
 } builder;
 
-enum { TRI_BAD = 1, TRI_GOOD = 2, TRI_NEAR = 3 };
+/* one bit each, so that a fan's states are read as their union */
+enum { TRI_BAD = 1, TRI_GOOD = 2, TRI_NEAR = 4 };
 
 /* Grid bucket counts above this send the certificate to the flood. */
 enum { GRID_MAX_SCAN = 96 };
@@ -1798,9 +1799,9 @@ static cvt_status dual_fast(builder *B, const double *g, const fan *F, poly *a, 
     /* the states (made for every triangle before the cells): any TRI_BAD
      * sends the cell the general way */
     unsigned st = 0;
-    for (size_t e = 0; e < m; e++) st |= 1u << B->tstate[tri[e]];
-    if (st & (1u << TRI_BAD)) return CVT_OK;
-    int near = (st & (1u << TRI_NEAR)) != 0;
+    for (size_t e = 0; e < m; e++) st |= B->tstate[tri[e]];
+    if (st & TRI_BAD) return CVT_OK;
+    int near = (st & TRI_NEAR) != 0;
     /* vertex 0 of tri[e] is at ox[F->org[e]]: 0 (x_i), rx[e] or rx[e + 1];
      * the choice indexes the array (a coin toss for the predictor) */
     ox[0] = oy[0] = 0.0;
