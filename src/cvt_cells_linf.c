@@ -1626,33 +1626,26 @@ static unsigned tri_square(builder *B, cvt_idx t)
             /* the three vertices are in the square (r is at least their
              * distance from the centre, their differences from vertex 0
              * are those above), so the square holds no other generator
-             * when it holds three.  Two slots at a time, (x, y, x, y) in a
-             * vector: each lane pair of a point inside the square adds -1
-             * twice; a row's odd last slot alone, by the same expressions.
-             * More than GRID_MAX_SCAN slots: TRI_BAD. */
-            const double lx = cx - R, hx = cx + R, ly = cy - R, hy = cy + R;
-            const v4d lo = {lx, ly, lx, ly}, hi = {hx, hy, hx, hy}, org = {x0, y0, x0, y0};
-            const v4l pair = {1, 0, 3, 2};
-            v4l in = {0, 0, 0, 0};
-            long long one = 0;
+             * when it holds three.  One slot at a time, (x, y) in a
+             * vector (a row holds few: about two).  More than GRID_MAX_SCAN
+             * slots: TRI_BAD. */
+            typedef double v2d __attribute__((vector_size(16)));
+            typedef long long v2l __attribute__((vector_size(16)));
+            const v2d lo = {cx - R, cy - R}, hi = {cx + R, cy + R}, org = {x0, y0};
+            long long inside = 0;
             size_t scan = 0;
-            for (size_t y = by0; y <= by1 && scan <= GRID_MAX_SCAN; y++) {
-                long long q0 = (long long)gr->start[y * gr->nx + bx0];
-                long long q1 = (long long)gr->start[y * gr->nx + bx1 + 1];
-                scan += (size_t)(q1 - q0);
+            for (size_t y = by0; y <= by1; y++) {
+                size_t q0 = gr->start[y * gr->nx + bx0], q1 = gr->start[y * gr->nx + bx1 + 1];
+                scan += q1 - q0;
                 if (scan > GRID_MAX_SCAN) break;
-                long long qe = q0 + ((q1 - q0) & ~1LL);
-                for (long long q = q0; q < qe; q += 2) {
-                    v4d d = load4(gr->xy + 2 * q) - org;
-                    v4l k = (d >= lo) & (d <= hi);
-                    in += k & __builtin_shuffle(k, pair);
-                }
-                if (qe < q1) {
-                    double dx = gr->xy[2 * qe] - x0, dy = gr->xy[2 * qe + 1] - y0;
-                    one += (dx >= lx) & (dx <= hx) & (dy >= ly) & (dy <= hy);
+                for (size_t q = q0; q < q1; q++) {
+                    v2d d;
+                    memcpy(&d, gr->xy + 2 * q, sizeof d);
+                    d -= org;
+                    v2l k = (d >= lo) & (d <= hi);
+                    inside -= k[0] & k[1];
                 }
             }
-            long long inside = -(in[0] + in[1] + in[2] + in[3]) / 2 + one;
             if (scan <= GRID_MAX_SCAN) st = inside == 3 ? TRI_GOOD : inside > 3 ? TRI_NEAR : TRI_BAD;
         }
     }
