@@ -1143,7 +1143,8 @@ static inline int on_chain(const chain *ch, const double *ub, double x, double y
  * boundary, when it is unique (pred_linf.c, section 5: the middle point of
  * the wide direction on the top or the bottom side); 0 otherwise.  Rounded
  * arithmetic: the result is only a candidate, checked by on_chain. */
-static int centre3(double px, double py, double qx, double qy, double *cx, double *cy)
+static inline __attribute__((always_inline)) int centre3(double px, double py, double qx,
+                                                          double qy, double *cx, double *cy)
 {
     double x0 = px < qx ? px : qx, x1 = px < qx ? qx : px;
     double y0 = py < qy ? py : qy, y1 = py < qy ? qy : py;
@@ -1175,11 +1176,13 @@ static int centre3(double px, double py, double qx, double qy, double *cx, doubl
     v2d cb = (v2d)(((v2l)hi & top) | ((v2l)lo & ~top));
     v2d ca = half * a0 + half * a1;
     v2l ok = (mp | mq | mo) & (top | bot);
-    int lane = !(w > h);
-    const double C[2][2] = {{ca[0], cb[0]}, {cb[1], ca[1]}};
-    const long long K[2] = {ok[0], ok[1]};
-    *cx = C[lane][0], *cy = C[lane][1];
-    return K[lane] != 0;
+    /* lane 0 gives (ca, cb), lane 1 (cb, ca): picked by masks */
+    const long long lane = -(long long)!(w > h);
+    const v2l sel = {lane, lane};
+    v2d r0 = __builtin_shuffle(ca, cb, (v2l){0, 2}), r1 = __builtin_shuffle(cb, ca, (v2l){1, 3});
+    v2d r = (v2d)(((v2l)r1 & sel) | ((v2l)r0 & ~sel));
+    *cx = r[0], *cy = r[1];
+    return ((ok[1] & lane) | (ok[0] & ~lane)) != 0;
 }
 
 /* P inside every D_{i,j_e}.  A chain of one piece (aligned or diagonal
