@@ -1146,28 +1146,35 @@ static inline int on_chain(const chain *ch, const double *ub, double x, double y
 static inline __attribute__((always_inline)) int centre3(double px, double py, double qx,
                                                           double qy, double *cx, double *cy)
 {
-    double x0 = px < qx ? px : qx, x1 = px < qx ? qx : px;
-    double y0 = py < qy ? py : qy, y1 = py < qy ? qy : py;
-    x0 = x0 < 0 ? x0 : 0, x1 = x1 > 0 ? x1 : 0;
-    y0 = y0 < 0 ? y0 : 0, y1 = y1 > 0 ? y1 : 0;
-    double w = x1 - x0, h = y1 - y0;
+    /* (x, y) pairs in vectors, lane by lane the scalar expressions:
+     * x0 = min(p, q, 0) as px < qx ? px : qx, then x0 < 0 ? x0 : 0, and
+     * x1 = px < qx ? qx : px, then x1 > 0 ? x1 : 0 */
+    typedef double v2d __attribute__((vector_size(16)));
+    typedef long long v2l __attribute__((vector_size(16)));
+    const v2d zero = {0, 0}, half = {0.5, 0.5};
+    const v2l swap = {1, 0};
+    const v2d pa = {px, py}, qa = {qx, qy};
+    v2l lt = pa < qa;
+    v2d a0 = (v2d)(((v2l)pa & lt) | ((v2l)qa & ~lt)), a1 = (v2d)(((v2l)qa & lt) | ((v2l)pa & ~lt));
+    v2l neg = a0 < zero, pos = a1 > zero;
+    a0 = (v2d)((v2l)a0 & neg), a1 = (v2d)((v2l)a1 & pos);
+    v2d d = a1 - a0;
+    double w = d[0], h = d[1];
     if (w == h && w > 0) {
         /* the box itself (any middle point is on its boundary, or there
          * is no circumsquare, which on_chain then finds) */
-        *cx = 0.5 * x0 + 0.5 * x1, *cy = 0.5 * y0 + 0.5 * y1;
+        v2d c = half * a0 + half * a1;
+        *cx = c[0], *cy = c[1];
         return 1;
     }
     /* in the wide direction A (the other one B) the one point strictly
      * between the extremes (p first, then q, then the origin); its B
      * coordinate m, on a side (the far one first).  Which case comes is a
      * coin toss for the branch predictor, so both are computed, lane 0
-     * with A = x, lane 1 with A = y, and the answer picked by index. */
-    typedef double v2d __attribute__((vector_size(16)));
-    typedef long long v2l __attribute__((vector_size(16)));
-    const v2d a0 = {x0, y0}, a1 = {x1, y1}, b0 = {y0, x0}, b1 = {y1, x1};
-    const v2d pa = {px, py}, qa = {qx, qy}, pb = {py, px}, qb = {qy, qx};
-    const v2d zero = {0, 0}, half = {0.5, 0.5};
-    v2l mp = (pa > a0) & (pa < a1), mq = (qa > a0) & (qa < a1), mo = (a0 < zero) & (a1 > zero);
+     * with A = x, lane 1 with A = y, and the answer picked by masks. */
+    const v2d b0 = __builtin_shuffle(a0, swap), b1 = __builtin_shuffle(a1, swap);
+    const v2d pb = __builtin_shuffle(pa, swap), qb = __builtin_shuffle(qa, swap);
+    v2l mp = (pa > a0) & (pa < a1), mq = (qa > a0) & (qa < a1), mo = neg & pos;
     /* p's B coordinate, else q's, else the origin's +0 */
     v2d m = (v2d)(((v2l)pb & mp) | ((v2l)qb & ~mp & mq));
     v2d s = half * (a1 - a0);
@@ -1176,7 +1183,7 @@ static inline __attribute__((always_inline)) int centre3(double px, double py, d
     v2d cb = (v2d)(((v2l)hi & top) | ((v2l)lo & ~top));
     v2d ca = half * a0 + half * a1;
     v2l ok = (mp | mq | mo) & (top | bot);
-    /* lane 0 gives (ca, cb), lane 1 (cb, ca): picked by masks */
+    /* lane 0 gives (ca, cb), lane 1 (cb, ca) */
     const long long lane = -(long long)!(w > h);
     const v2l sel = {lane, lane};
     v2d r0 = __builtin_shuffle(ca, cb, (v2l){0, 2}), r1 = __builtin_shuffle(cb, ca, (v2l){1, 3});
