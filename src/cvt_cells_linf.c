@@ -2164,19 +2164,24 @@ static cvt_status renumber(const cvt_dt *dt, cvt_cells *c, cvt_dt *S, cvt_idx **
     double *xy = c->tvx;
     const cvt_idx *order = dt->order;
     enum { AHEAD = 16 };
+    /* the new numbers first, then the generators' data read in their own
+     * order and written to their new places (random writes, asked for
+     * ahead, cost less here than random reads); a duplicate's partner
+     * (rare) after, when every number is known */
     for (size_t k = 0; k < n; k++) {
-        if (k + AHEAD < n) {
-            cvt_idx f = order[k + AHEAD];
-            __builtin_prefetch(dt->xy + 2 * (size_t)f);
-            __builtin_prefetch(dt->vert_tri + f);
-            __builtin_prefetch(dt->dup_of + f);
-            __builtin_prefetch(iv + f, 1);
+        if (k + AHEAD < n) __builtin_prefetch(iv + order[k + AHEAD], 1);
+        iv[order[k]] = (cvt_idx)k, ord[k] = (cvt_idx)k;
+    }
+    for (size_t i = 0; i < n; i++) {
+        if (i + AHEAD < n) {
+            size_t f = iv[i + AHEAD];
+            __builtin_prefetch(xy + 2 * f, 1);
+            __builtin_prefetch(vt + f, 1);
+            __builtin_prefetch(dup + f, 1);
         }
-        cvt_idx i = order[k];
-        iv[i] = (cvt_idx)k, ord[k] = (cvt_idx)k, vt[k] = dt->vert_tri[i];
-        xy[2 * k] = dt->xy[2 * (size_t)i], xy[2 * k + 1] = dt->xy[2 * (size_t)i + 1];
-        /* a duplicate's (rare) after the loop, when every number is known */
-        dup[k] = dt->dup_of[i];
+        size_t k = iv[i];
+        xy[2 * k] = dt->xy[2 * i], xy[2 * k + 1] = dt->xy[2 * i + 1];
+        vt[k] = dt->vert_tri[i], dup[k] = dt->dup_of[i];
     }
     vt[n] = dt->vert_tri[n];
     for (size_t k = 0; k < n; k++)
