@@ -47,10 +47,12 @@
  * emptiness stands for both inside_all's ring test and the certificate.
  * The fans are walked four at a time ahead of their cells (walk_fans).
  * Cells are made in the triangulation's insertion (Hilbert) order, so the
- * vertices and triangles a cell reads were mostly read by the cell before,
- * and moved into generator order at the end; generators that are numbered
- * along a curve already (the Lloyd engine's) are walked in their own order
- * and their cells written in place.
+ * vertices and triangles a cell reads were mostly read by the cell before:
+ * generators numbered at random are renumbered so first (renumber: their
+ * coordinates, first triangles and the triangles' vertices), their cells
+ * made in that numbering and moved into generator order at the end;
+ * generators that are numbered along a curve already (the Lloyd engine's)
+ * are walked in their own order and their cells written in place.
  *
  * Each vertex is classified once per line with a tolerance scaled to the
  * domain (tol, times |n| for a line of normal n); values within it are
