@@ -38,10 +38,13 @@ typedef struct cvt_cells {
     size_t cap_in;
     double *edges;      /* the domain's edge lines: unit normal and offset */
     size_t cap_edges;
-    double *tvx, *tvy;  /* L2, generators numbered at random: the cells made
-                           before the rows are laid out (see cvt_cells.c) */
+    double *tvx, *tvy;  /* generators numbered at random: L2, the cells made
+                           before the rows are laid out (see cvt_cells.c);
+                           L-inf, the renumbered points and the cells made
+                           before their gather (see cvt_cells_linf.c) */
     size_t cap_t;
-    cvt_idx *tstart;    /* the same: row lengths and starts, marked cells */
+    cvt_idx *tstart;    /* the same: L2, row lengths and starts, marked
+                           cells; L-inf, the renumbering's index arrays */
     size_t cap_ts;
     size_t n_clipped;   /* cells that needed clipping in the last build */
 } cvt_cells;
