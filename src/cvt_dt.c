@@ -344,6 +344,50 @@ static inline int insquare(cvt_dt *dt, cvt_idx a, cvt_idx b, cvt_idx c, cvt_idx 
                               ID(dt, c), ID(dt, d), &dt->stats.pred);
 }
 
+/* The construction's conflict test (cvt_pred_linf.c, section 6): the
+ * in-square test, except that a sliding triple, or one whose middle point
+ * shares its side line with another, tests the square of its circumsquares
+ * that the cells' diagram meets, which contains the test's region.
+ * Insertion uses it; the flip passes after it use cvt_insquare.  Declared
+ * here until cvt_pred.h carries it. */
+int cvt_insquare_build(const double *a, const double *b, const double *c,
+                       const double *d, cvt_idx ia, cvt_idx ib, cvt_idx ic,
+                       cvt_idx id, int filter, cvt_pred_counts *k);
+/* The conflict region's box, its exact and rounded sides (cvt_pred_linf.c). */
+int cvt_insquare_region(const double *a, const double *b, const double *c,
+                        double box[4], int *rounded);
+
+/* Do two of a, b and c share a coordinate?  Every triple the two tests
+ * treat differently does, so where none is shared the in-square filter's
+ * answer is the construction's as well (and random points never share
+ * one). */
+static inline int shares_coord(const double *a, const double *b, const double *c)
+{
+#ifdef CVT_INSQUARE_SSE2
+    __m128d pa = _mm_loadu_pd(a), pb = _mm_loadu_pd(b), pc = _mm_loadu_pd(c);
+    __m128d eq = _mm_or_pd(_mm_or_pd(_mm_cmpeq_pd(pa, pb), _mm_cmpeq_pd(pa, pc)),
+                           _mm_cmpeq_pd(pb, pc));
+    return _mm_movemask_pd(eq) != 0;
+#else
+    return (a[0] == b[0]) | (a[0] == c[0]) | (b[0] == c[0]) | (a[1] == b[1]) |
+           (a[1] == c[1]) | (b[1] == c[1]);
+#endif
+}
+
+/* cvt_insquare_build on vertices: the filter's +1 (strictly inside the
+ * in-square region, so inside the construction's) always stands, its -1
+ * where no coordinate is shared */
+static inline int insquare_build(cvt_dt *dt, cvt_idx a, cvt_idx b, cvt_idx c, cvt_idx d)
+{
+    const double *pa = P(dt, a), *pb = P(dt, b), *pc = P(dt, c);
+    int s = cvt_insquare_filter(pa, pb, pc, P(dt, d));
+    dt->stats.pred.insquare++;
+    if (CVT_PRED_LIKELY(s > 0) || (CVT_PRED_LIKELY(s < 0) && !shares_coord(pa, pb, pc)))
+        return s;
+    return cvt_insquare_build(pa, pb, pc, P(dt, d), ID(dt, a), ID(dt, b), ID(dt, c),
+                              ID(dt, d), s, &dt->stats.pred);
+}
+
 static int conflict_linf(cvt_dt *dt, cvt_idx t, cvt_idx ip)
 {
     /* the in-square filter compares coordinates, which NaN would not route
@@ -353,7 +397,7 @@ static int conflict_linf(cvt_dt *dt, cvt_idx t, cvt_idx ip)
     const cvt_idx inf = CVT_DT_INF(dt);
     cvt_idx a = v[0], b = v[1], c = v[2];
     if ((a == inf) | (b == inf) | (c == inf)) return conflict_slow(dt, t, ip);
-    return insquare(dt, a, b, c, ip) > 0;
+    return insquare_build(dt, a, b, c, ip) > 0;
 }
 
 /* Kept small, so that the L2 path inlines into the cavity search. */
@@ -738,6 +782,7 @@ static ALWAYS_INLINE cvt_status cavity_search_(cvt_dt *dt, cvt_idx ip, size_t *p
                          *pc = cur + 2 * (size_t)w[2];                                \
             s = linf ? cvt_insquare_filter(pa, pb, pc, p)                             \
                      : cvt_incircle_filter(pa, pb, pc, p);                            \
+            if (linf && s < 0 && CVT_PRED_UNLIKELY(shares_coord(pa, pb, pc))) s = 0;  \
         }                                                                             \
         if (CVT_PRED_UNLIKELY(s == 0)) {                                              \
             n_slow++;                                                                 \
@@ -1761,29 +1806,26 @@ static inline int linf_visit(linf_settle_state *ss) { return linf_charge(ss, 1);
  * (one of a, b and c is a vertex of t).
  * The search visits every finite triangle that meets the region's box: the
  * box meets the hull in a convex set, so those triangles are connected
- * across edges that meet the box.  The box's sides are rounded, and taken
- * with a margin that covers the rounding; the exact test decides each
- * vertex.  The queue is dt->stack above the candidates; the slots visited
+ * across edges that meet the box.  The box's sides on the side lines of
+ * the triangle's bounding box are exact and taken as they are (a vertex or
+ * an edge that only touches one is outside the open region: on a grid,
+ * that halves the search), the side a (U) square hangs out to is rounded
+ * and taken with a margin that covers the rounding (cvt_insquare_region);
+ * the exact test decides each vertex.  The queue is dt->stack above the candidates; the slots visited
  * carry LINF_SEEN meanwhile. */
 static cvt_status linf_holds_pts(cvt_dt *dt, linf_settle_state *ss, cvt_idx a, cvt_idx b,
                                  cvt_idx c, cvt_idx t, int *holds)
 {
     const double *pa = P(dt, a), *pb = P(dt, b), *pc = P(dt, c);
-    double cx, cy, h, lx, ly;
-    int kind = cvt_linf_circumsquare(pa, pb, pc, &cx, &cy, &h);
+    double box[4];
+    int rounded;
     *holds = -1;
-    if (kind == 0) return CVT_OK;
+    if (cvt_insquare_region(pa, pb, pc, box, &rounded) == 0) return CVT_OK;
     *holds = 0;
-    if (kind == 1) {
-        lx = ly = h;
-    } else { /* sliding: the common rectangle, the bounding box */
-        double box[4];
-        cvt_insquare_box(pa, pb, pc, box);
-        cx = 0.5 * box[0] + 0.5 * box[1], lx = 0.5 * box[1] - 0.5 * box[0];
-        cy = 0.5 * box[2] + 0.5 * box[3], ly = 0.5 * box[3] - 0.5 * box[2];
-    }
-    double tol = 0x1p-40 * (fabs(cx) + fabs(cy) + h);
-    double x0 = cx - lx - tol, x1 = cx + lx + tol, y0 = cy - ly - tol, y1 = cy + ly + tol;
+    /* exact sides as they are, a rounded one with a margin */
+    double tol = 0x1p-40 * (fabs(box[0]) + fabs(box[1]) + fabs(box[2]) + fabs(box[3]));
+    double x0 = box[0] - (rounded & 1 ? tol : 0.0), x1 = box[1] + (rounded & 2 ? tol : 0.0);
+    double y0 = box[2] - (rounded & 4 ? tol : 0.0), y1 = box[3] + (rounded & 8 ? tol : 0.0);
     uint8_t *nflip = ss->fs->nflip;
     size_t nt = ss->fs->nt, base = ss->work, end = base;
     if (end + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));

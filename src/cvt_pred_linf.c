@@ -97,6 +97,40 @@
  *    For H > W exchange x and y.  This centre is geometry for output and
  *    integration, never to decide topology again.
  *
+ * 6. The construction's test (cvt_insquare_build).  The triangulation
+ *    inserts points and flips edges with a variant of the test above that
+ *    differs for sliding triples only: R is the one square of the family
+ *    that the Voronoi diagram of the cells meets, instead of B.  The cells
+ *    (cvt_cells_linf.c) compare distances in L-infinity first and in L2 to
+ *    break ties.  For a wide sliding triple, the pair p, q sharing an end
+ *    line x = xe are at the same L-infinity distance (their horizontal one)
+ *    from every centre of the family, so L2 splits them along the line
+ *    y = (py + qy) / 2, and the Voronoi vertex of the three is the centre
+ *    at that height, clamped to the segment of centres [ymax - W/2,
+ *    ymin + W/2]:
+ *        S = [xmin, xmax] x [m - W/2, m + W/2],  m = (py + qy) / 2, or the
+ *            lowest or the highest square of the family where m is clamped.
+ *               +..........+ <- m + W/2
+ *               p          :
+ *               |----------r          B, and S grown around the middle
+ *               q__________|          of p and q
+ *               +..........+ <- m - W/2
+ *    S contains B, so every point that conflicts under section 2 conflicts
+ *    here too; the extra ones lie strictly inside S above or below B.  Why:
+ *    with R = B, a strip between two lines full of points is all ties (every
+ *    point of the lines is on the boundary of every B), the index rule
+ *    decides them, and insertion leaves fans of one point over long runs of
+ *    the other line, whose squares reach over the next points of the lines
+ *    (no flip undoes a fan: three of its four points are on one line).  With
+ *    S the strip triangles conflict with the nearby points of the lines as
+ *    the cells' diagram says, and insertion builds the strip as its dual.
+ *    Ties (d on the boundary of S) follow rule (b) of section 3 with S for
+ *    R (a, b and c lie on the boundary of S), and d in the closed triangle
+ *    conflicts (rule (a)).  Exact: the sides of S are compared as signs of
+ *    sums of at most six doubles (sum_sign), e.g. dy > m - W/2 iff
+ *    2 dy - py - qy + xmax - xmin > 0.  The tests of the passes that check
+ *    the result (cvt_insquare_strict) keep R = B.
+ *
  * The file must be compiled without floating-point contraction and with
  * IEEE double evaluation (SSE2 on x86-64), as the rest of cvt_pred.
  */
@@ -107,6 +141,11 @@
 /* Declared here until cvt_pred.h carries it (see the function below). */
 int cvt_linf_circumsquare(const double *a, const double *b, const double *c,
                           double *cx, double *cy, double *half);
+int cvt_insquare_build(const double *a, const double *b, const double *c,
+                       const double *d, cvt_idx ia, cvt_idx ib, cvt_idx ic,
+                       cvt_idx id, int filter, cvt_pred_counts *k);
+int cvt_insquare_region(const double *a, const double *b, const double *c,
+                        double box[4], int *rounded);
 
 /* Error of the rounded sum s = u + v, exactly (Fast2Sum after ordering by
  * magnitude).  s must be finite; then no step overflows, because each
@@ -347,6 +386,179 @@ int cvt_insquare_exact(const double *a, const double *b, const double *c,
     lo[0] = min3(a[0], b[0], c[0]), hi[0] = max3(a[0], b[0], c[0]);
     lo[1] = min3(a[1], b[1], c[1]), hi[1] = max3(a[1], b[1], c[1]);
     return tie(P, I, d, id, lo, hi);
+}
+
+/* Sign of the exact sum of the n doubles t[0..n) (n <= 6), finite and
+ * each at most 2^1020 in magnitude, as the validated points of a build are
+ * (larger ones are scaled down first, exactly: a build refuses a nonzero
+ * coordinate 2^400 times smaller than the largest).  Shewchuk's
+ * grow-expansion with exact two-sums; the sign of a nonoverlapping
+ * expansion is that of its largest nonzero component, the last one. */
+static int sum_sign(double *t, int n)
+{
+    double big = 0.0, abs_sum = 0.0, sum = 0.0;
+    for (int i = 0; i < n; i++) {
+        double a = fabs(t[i]);
+        big = a > big ? a : big;
+        abs_sum += a;
+        sum += t[i];
+    }
+    if (big > 0x1p1016) {
+        for (int i = 0; i < n; i++) t[i] *= 0x1p-16;
+    } else if (abs_sum > 0x1p-960 && fabs(sum) > 0x1p-50 * abs_sum) {
+        /* the rounded sum of n <= 6 terms is off by less than 5 units of
+         * roundoff of abs_sum (itself rounded by less than that): its sign
+         * is the exact one */
+        return sum > 0.0 ? 1 : -1;
+    }
+    double e[8];
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        double q = t[i];
+        int k = 0;
+        for (int j = 0; j < m; j++) {
+            double s = q + e[j];
+            double err = sum_err(q, e[j], s);
+            q = s;
+            if (err != 0.0) e[k++] = err;
+        }
+        if (q != 0.0) e[k++] = q;
+        m = k;
+    }
+    if (m == 0) return 0;
+    return e[m - 1] > 0.0 ? 1 : -1;
+}
+
+/* The square S of section 6 for a sliding triple: along the axis w across
+ * the long one (u), the signs of d against S's two sides there, s0 =
+ * sign(dw - low side), s1 = sign(dw - high side).  pq: the two points
+ * sharing an end line, r the third; lo, hi the box. */
+static void slide_sides(const double *p, const double *q, const double *d,
+                        const double *lo, const double *hi, int u, int *s0, int *s1)
+{
+    const int w = 1 - u;
+    /* m against the segment of centres: m < hi_w - L/2 iff
+     * pw + qw - 2 hi_w + (hi_u - lo_u) < 0 */
+    double t[6] = {p[w], q[w], -hi[w], -hi[w], hi[u], -lo[u]};
+    if (sum_sign(t, 6) < 0) { /* the highest square: [hi_w - L, hi_w] */
+        *s1 = (d[w] > hi[w]) - (d[w] < hi[w]);
+        *s0 = cmp_diff(d[w], hi[w], lo[u], hi[u]);
+        return;
+    }
+    double t2[6] = {p[w], q[w], -lo[w], -lo[w], -hi[u], lo[u]};
+    if (sum_sign(t2, 6) > 0) { /* the lowest square: [lo_w, lo_w + L] */
+        *s0 = (d[w] > lo[w]) - (d[w] < lo[w]);
+        *s1 = cmp_diff(d[w], lo[w], hi[u], lo[u]);
+        return;
+    }
+    /* around m: 2 dw - pw - qw -/+ L */
+    double t3[6] = {d[w], d[w], -p[w], -q[w], hi[u], -lo[u]};
+    double t4[6] = {d[w], d[w], -p[w], -q[w], -hi[u], lo[u]};
+    *s0 = sum_sign(t3, 6);
+    *s1 = sum_sign(t4, 6);
+}
+
+/* The square S of section 6 for a triple whose middle point m (strictly
+ * inside the extent along u) lies on a side line across u that another
+ * point e shares; f is the third.  The signs of d against S's sides,
+ * sl[axis] = sign(d - low side), sh[axis] = sign(d - high side). */
+static void shared_sides(const double *m, const double *e, const double *f,
+                         const double *d, const double *lo, const double *hi, int u,
+                         int top, int sl[2], int sh[2])
+{
+    const int w = 1 - u;
+    /* S spans [mu - r, mu + r] along u, mu = (m_u + e_u) / 2, with f on one
+     * end (r = |f_u - mu|), and 2r along w from the shared line */
+    int right = f[u] > e[u];
+    double tu[4] = {d[u], -m[u], -e[u], f[u]}; /* sign(d_u - (2 mu - f_u)) */
+    int far = sum_sign(tu, 4), near = (d[u] > f[u]) - (d[u] < f[u]);
+    sl[u] = right ? far : near;
+    sh[u] = right ? near : far;
+    /* 2r = +-(2 f_u - m_u - e_u), + when f is on the right */
+    double g = right ? 1.0 : -1.0;
+    if (top) {
+        /* low side hi_w - 2r: sign(d_w - hi_w + 2r) */
+        double tw[6] = {d[w], -hi[w], g * f[u], g * f[u], -g * m[u], -g * e[u]};
+        sl[w] = sum_sign(tw, 6);
+        sh[w] = (d[w] > hi[w]) - (d[w] < hi[w]);
+    } else {
+        double tw[6] = {d[w], -lo[w], -g * f[u], -g * f[u], g * m[u], g * e[u]};
+        sl[w] = (d[w] > lo[w]) - (d[w] < lo[w]);
+        sh[w] = sum_sign(tw, 6);
+    }
+}
+
+/* The construction's test (section 6): +1 or -1, never 0.  filter: the
+ * in-square filter's answer for the same four points, or 0; for a triple
+ * whose region is section 2's, a nonzero one stands. */
+int cvt_insquare_build(const double *a, const double *b, const double *c,
+                       const double *d, cvt_idx ia, cvt_idx ib, cvt_idx ic,
+                       cvt_idx id, int filter, cvt_pred_counts *k)
+{
+    const double *const P[3] = {a, b, c};
+    double lo[2], hi[2];
+    lo[0] = min3(a[0], b[0], c[0]), hi[0] = max3(a[0], b[0], c[0]);
+    lo[1] = min3(a[1], b[1], c[1]), hi[1] = max3(a[1], b[1], c[1]);
+    int wh = cmp_diff(hi[0], lo[0], hi[1], lo[1]);
+    int sl[2], sh[2], found = 0;
+    /* the long axis u; with equal extents either may carry the case */
+    for (int u = wh >= 0 ? 0 : 1; u <= (wh > 0 ? 0 : 1) && !found; u++) {
+        const int w = 1 - u;
+        int m = -1;
+        for (int i = 0; i < 3; i++)
+            if (P[i][u] > lo[u] && P[i][u] < hi[u]) m = i;
+        if (m < 0) {
+            if (wh == 0) continue; /* B is the square */
+            /* sliding: the pair on one end line */
+            int pi = P[0][u] == P[1][u] || P[0][u] == P[2][u] ? 0 : 1;
+            int qi = P[0][u] == P[1][u] ? 1 : 2;
+            sl[u] = (d[u] > lo[u]) - (d[u] < lo[u]);
+            sh[u] = (d[u] > hi[u]) - (d[u] < hi[u]);
+            slide_sides(P[pi], P[qi], d, lo, hi, u, &sl[w], &sh[w]);
+            found = 1;
+            continue;
+        }
+        int top = P[m][w] == hi[w];
+        if (!top && P[m][w] != lo[w]) continue;
+        int e = -1, f = -1;
+        for (int i = 0; i < 3; i++)
+            if (i != m) {
+                if (P[i][w] == P[m][w]) e = i;
+                else f = i;
+            }
+        if (e < 0 || f < 0) continue;
+        shared_sides(P[m], P[e], P[f], d, lo, hi, u, top, sl, sh);
+        found = 1;
+    }
+    if (!found) return filter ? filter : cvt_insquare_exact(a, b, c, d, ia, ib, ic, id, k);
+    if (sl[0] < 0 || sl[1] < 0 || sh[0] > 0 || sh[1] > 0) return -1;
+    if (sl[0] > 0 && sl[1] > 0 && sh[0] < 0 && sh[1] < 0) return 1;
+    if (k) k->insquare_ties++;
+    const cvt_idx I[3] = {ia, ib, ic};
+    return tie_break(P, I, d, id, -1);
+}
+
+/* The conflict region R of (a, b, c) (section 2) for searches over it:
+ * box = {x0, x1, y0, y1}; a side on a side line of B (every side but the
+ * one an (U) square hangs out to) is that coordinate exactly, and bit i of
+ * *rounded is set for side i when it is rounded (base + (p - q), up to
+ * two roundings).  Returns the kind as cvt_linf_circumsquare does (0: no
+ * circumsquare, box and *rounded untouched). */
+int cvt_insquare_region(const double *a, const double *b, const double *c,
+                        double box[4], int *rounded)
+{
+    const double *const P[3] = {a, b, c};
+    region r;
+    bbox(P, &r);
+    classify(P, &r);
+    if (r.kind == KIND_NONE) return 0;
+    const side sd[4] = {r.x0, r.x1, r.y0, r.y1};
+    *rounded = 0;
+    for (int i = 0; i < 4; i++) {
+        box[i] = sd[i].off ? sd[i].base + (sd[i].p - sd[i].q) : sd[i].base;
+        if (sd[i].off) *rounded |= 1 << i;
+    }
+    return r.kind;
 }
 
 /* The L-infinity circumsquare of (a, b, c) (section 5): centre (cx, cy) and
