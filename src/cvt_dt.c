@@ -782,7 +782,7 @@ static ALWAYS_INLINE cvt_status cavity_search_(cvt_dt *dt, cvt_idx ip, size_t *p
                          *pc = cur + 2 * (size_t)w[2];                                \
             s = linf ? cvt_insquare_filter(pa, pb, pc, p)                             \
                      : cvt_incircle_filter(pa, pb, pc, p);                            \
-            if (linf && s < 0 && CVT_PRED_UNLIKELY(shares_coord(pa, pb, pc))) s = 0;  \
+            if (linf && CVT_PRED_UNLIKELY(shares_coord(pa, pb, pc)) && s < 0) s = 0;  \
         }                                                                             \
         if (CVT_PRED_UNLIKELY(s == 0)) {                                              \
             n_slow++;                                                                 \

@@ -388,7 +388,7 @@ int cvt_insquare_exact(const double *a, const double *b, const double *c,
     return tie(P, I, d, id, lo, hi);
 }
 
-/* Sign of the exact sum of the n doubles t[0..n) (n <= 6), finite and
+/* Sign of the exact sum of the n doubles t[0..n) (n <= 24), finite and
  * each at most 2^1020 in magnitude, as the validated points of a build are
  * (larger ones are scaled down first, exactly: a build refuses a nonzero
  * coordinate 2^400 times smaller than the largest).  Shewchuk's
@@ -405,13 +405,13 @@ static int sum_sign(double *t, int n)
     }
     if (big > 0x1p1016) {
         for (int i = 0; i < n; i++) t[i] *= 0x1p-16;
-    } else if (abs_sum > 0x1p-960 && fabs(sum) > 0x1p-50 * abs_sum) {
-        /* the rounded sum of n <= 6 terms is off by less than 5 units of
-         * roundoff of abs_sum (itself rounded by less than that): its sign
-         * is the exact one */
+    } else if (abs_sum > 0x1p-900 && fabs(sum) > 0x1p-47 * abs_sum) {
+        /* the rounded sum of n <= 24 terms is off by less than 24 units of
+         * roundoff of abs_sum (itself rounded by less than that), fewer
+         * than the 64 of the margin: its sign is the exact one */
         return sum > 0.0 ? 1 : -1;
     }
-    double e[8];
+    double e[24];
     int m = 0;
     for (int i = 0; i < n; i++) {
         double q = t[i];
@@ -429,63 +429,122 @@ static int sum_sign(double *t, int n)
     return e[m - 1] > 0.0 ? 1 : -1;
 }
 
-/* The square S of section 6 for a sliding triple: along the axis w across
- * the long one (u), the signs of d against S's two sides there, s0 =
- * sign(dw - low side), s1 = sign(dw - high side).  pq: the two points
- * sharing an end line, r the third; lo, hi the box. */
-static void slide_sides(const double *p, const double *q, const double *d,
-                        const double *lo, const double *hi, int u, int *s0, int *s1)
+/* The square S of section 6, each side as terms whose exact sum is twice
+ * its coordinate: side 2k is the low one along axis k, 2k + 1 the high
+ * one. */
+typedef struct lex_square {
+    double t[4][10];
+    int n[4];
+} lex_square;
+
+static void put(lex_square *S, int j, const double *t, int n)
 {
-    const int w = 1 - u;
-    /* m against the segment of centres: m < hi_w - L/2 iff
-     * pw + qw - 2 hi_w + (hi_u - lo_u) < 0 */
-    double t[6] = {p[w], q[w], -hi[w], -hi[w], hi[u], -lo[u]};
-    if (sum_sign(t, 6) < 0) { /* the highest square: [hi_w - L, hi_w] */
-        *s1 = (d[w] > hi[w]) - (d[w] < hi[w]);
-        *s0 = cmp_diff(d[w], hi[w], lo[u], hi[u]);
-        return;
-    }
-    double t2[6] = {p[w], q[w], -lo[w], -lo[w], -hi[u], lo[u]};
-    if (sum_sign(t2, 6) > 0) { /* the lowest square: [lo_w, lo_w + L] */
-        *s0 = (d[w] > lo[w]) - (d[w] < lo[w]);
-        *s1 = cmp_diff(d[w], lo[w], hi[u], lo[u]);
-        return;
-    }
-    /* around m: 2 dw - pw - qw -/+ L */
-    double t3[6] = {d[w], d[w], -p[w], -q[w], hi[u], -lo[u]};
-    double t4[6] = {d[w], d[w], -p[w], -q[w], -hi[u], lo[u]};
-    *s0 = sum_sign(t3, 6);
-    *s1 = sum_sign(t4, 6);
+    for (int i = 0; i < n; i++) S->t[j][i] = t[i];
+    S->n[j] = n;
 }
 
-/* The square S of section 6 for a triple whose middle point m (strictly
- * inside the extent along u) lies on a side line across u that another
- * point e shares; f is the third.  The signs of d against S's sides,
- * sl[axis] = sign(d - low side), sh[axis] = sign(d - high side). */
-static void shared_sides(const double *m, const double *e, const double *f,
-                         const double *d, const double *lo, const double *hi, int u,
-                         int top, int sl[2], int sh[2])
+/* sign(v - side j) */
+static int side_sign(const lex_square *S, int j, double v)
+{
+    double t[12];
+    int n = S->n[j];
+    if (n == 2 && S->t[j][0] == S->t[j][1]) /* a plain side */
+        return (v > S->t[j][0]) - (v < S->t[j][0]);
+    t[0] = v, t[1] = v;
+    for (int i = 0; i < n; i++) t[2 + i] = -S->t[j][i];
+    return sum_sign(t, n + 2);
+}
+
+/* A sliding triple, u its long axis: p, q share an end line. */
+static void slide_square(const double *p, const double *q, const double *lo,
+                         const double *hi, int u, lex_square *S)
 {
     const int w = 1 - u;
-    /* S spans [mu - r, mu + r] along u, mu = (m_u + e_u) / 2, with f on one
-     * end (r = |f_u - mu|), and 2r along w from the shared line */
-    int right = f[u] > e[u];
-    double tu[4] = {d[u], -m[u], -e[u], f[u]}; /* sign(d_u - (2 mu - f_u)) */
-    int far = sum_sign(tu, 4), near = (d[u] > f[u]) - (d[u] < f[u]);
-    sl[u] = right ? far : near;
-    sh[u] = right ? near : far;
-    /* 2r = +-(2 f_u - m_u - e_u), + when f is on the right */
-    double g = right ? 1.0 : -1.0;
-    if (top) {
-        /* low side hi_w - 2r: sign(d_w - hi_w + 2r) */
-        double tw[6] = {d[w], -hi[w], g * f[u], g * f[u], -g * m[u], -g * e[u]};
-        sl[w] = sum_sign(tw, 6);
-        sh[w] = (d[w] > hi[w]) - (d[w] < hi[w]);
-    } else {
-        double tw[6] = {d[w], -lo[w], -g * f[u], -g * f[u], g * m[u], g * e[u]};
-        sl[w] = (d[w] > lo[w]) - (d[w] < lo[w]);
-        sh[w] = sum_sign(tw, 6);
+    double lu[2] = {lo[u], lo[u]}, hu[2] = {hi[u], hi[u]};
+    put(S, 2 * u, lu, 2);
+    put(S, 2 * u + 1, hu, 2);
+    double lw[2] = {lo[w], lo[w]}, hw[2] = {hi[w], hi[w]};
+    /* m against the segment of centres: m < hi_w - L/2 iff
+     * pw + qw - 2 hi_w + (hi_u - lo_u) < 0 */
+    double c1[6] = {p[w], q[w], -hi[w], -hi[w], hi[u], -lo[u]};
+    double c2[6] = {p[w], q[w], -lo[w], -lo[w], -hi[u], lo[u]};
+    if (sum_sign(c1, 6) < 0) { /* the highest square: [hi_w - L, hi_w] */
+        double t[6] = {hi[w], hi[w], -hi[u], -hi[u], lo[u], lo[u]};
+        put(S, 2 * w, t, 6);
+        put(S, 2 * w + 1, hw, 2);
+    } else if (sum_sign(c2, 6) > 0) { /* the lowest: [lo_w, lo_w + L] */
+        double t[6] = {lo[w], lo[w], hi[u], hi[u], -lo[u], -lo[u]};
+        put(S, 2 * w, lw, 2);
+        put(S, 2 * w + 1, t, 6);
+    } else { /* around m: m -/+ L/2 */
+        double t0[4] = {p[w], q[w], -hi[u], lo[u]}, t1[4] = {p[w], q[w], hi[u], -lo[u]};
+        put(S, 2 * w, t0, 4);
+        put(S, 2 * w + 1, t1, 4);
     }
+}
+
+/* The middle point m (strictly inside the extent along u) on a side line
+ * across u that e shares (top: the high one); f the third point.  S spans
+ * [mu - r, mu + r] along u, mu = (m_u + e_u) / 2, with f on one end (r =
+ * |f_u - mu|), and 2r along w from the shared line. */
+static void shared_square(const double *m, const double *e, const double *f,
+                          const double *lo, const double *hi, int u, int top,
+                          lex_square *S)
+{
+    const int w = 1 - u;
+    int right = f[u] > e[u];
+    double fu[2] = {f[u], f[u]}, mu[6] = {m[u], m[u], e[u], e[u], -f[u], -f[u]};
+    put(S, 2 * u, right ? mu : fu, right ? 6 : 2);
+    put(S, 2 * u + 1, right ? fu : mu, right ? 2 : 6);
+    /* twice the far side: 2 base -/+ 4r, 4r = g (4 f_u - 2 m_u - 2 e_u),
+     * g = +1 when f is on the right */
+    double g = right ? 1.0 : -1.0, sgn = top ? -1.0 : 1.0, base = top ? hi[w] : lo[w];
+    double t[10] = {base, base};
+    for (int i = 0; i < 4; i++) t[2 + i] = sgn * g * f[u];
+    t[6] = t[7] = -sgn * g * m[u], t[8] = t[9] = -sgn * g * e[u];
+    double b[2] = {base, base};
+    put(S, 2 * w, top ? t : b, top ? 10 : 2);
+    put(S, 2 * w + 1, top ? b : t, top ? 2 : 10);
+}
+
+/* d on the boundary of S.  Where d is on one side of S (not a corner)
+ * that holds one vertex t of the triple (not at a corner), the cells'
+ * tie-break speaks: near the centre, d and t are at the same L-infinity
+ * distance, and the nearer in L2 owns it, so d conflicts iff it is nearer
+ * the middle c of that side than t: sign((d - t)(d + t - 2 c)), exactly.
+ * Otherwise, or where d is as near as t, 0: the index rule decides (on a
+ * side holding two vertices, the sliding pair, the cells' rule made
+ * insertion into points on ten vertical lines several times slower, with
+ * cavities of hundreds of triangles that shrinking then cut back). */
+static int lex_tie(const lex_square *S, const double *const P[3], const double *d,
+                   const int sl[2], const int sh[2])
+{
+    int j0 = -1, on = 0;
+    for (int k = 0; k < 2; k++) {
+        if (sl[k] == 0) j0 = 2 * k, on++;
+        if (sh[k] == 0) j0 = 2 * k + 1, on++;
+    }
+    if (on != 1) return 0;
+    const int k = j0 / 2, w = 1 - k;
+    int best = 1, any = 0; /* the smallest sign(|d - c| - |t - c|) */
+    for (int i = 0; i < 3; i++) {
+        const double *t = P[i];
+        if (side_sign(S, j0, t[k]) != 0 || side_sign(S, 2 * w, t[w]) <= 0 ||
+            side_sign(S, 2 * w + 1, t[w]) >= 0)
+            continue;
+        /* 2 (d + t - 2c) = 2 d + 2 t - (twice the low side) - (twice the high) */
+        double x[24];
+        int n = 0;
+        x[n++] = d[w], x[n++] = d[w], x[n++] = t[w], x[n++] = t[w];
+        for (int j = 0; j < S->n[2 * w]; j++) x[n++] = -S->t[2 * w][j];
+        for (int j = 0; j < S->n[2 * w + 1]; j++) x[n++] = -S->t[2 * w + 1][j];
+        int a = (d[w] > t[w]) - (d[w] < t[w]);
+        int c = a * sum_sign(x, n);
+        if (!any || c < best) best = c;
+        any++;
+    }
+    if (any != 1 || best == 0) return 0;
+    return best < 0 ? 1 : -1;
 }
 
 /* The construction's test (section 6): +1 or -1, never 0.  filter: the
@@ -500,7 +559,8 @@ int cvt_insquare_build(const double *a, const double *b, const double *c,
     lo[0] = min3(a[0], b[0], c[0]), hi[0] = max3(a[0], b[0], c[0]);
     lo[1] = min3(a[1], b[1], c[1]), hi[1] = max3(a[1], b[1], c[1]);
     int wh = cmp_diff(hi[0], lo[0], hi[1], lo[1]);
-    int sl[2], sh[2], found = 0;
+    lex_square S;
+    int found = 0;
     /* the long axis u; with equal extents either may carry the case */
     for (int u = wh >= 0 ? 0 : 1; u <= (wh > 0 ? 0 : 1) && !found; u++) {
         const int w = 1 - u;
@@ -512,9 +572,7 @@ int cvt_insquare_build(const double *a, const double *b, const double *c,
             /* sliding: the pair on one end line */
             int pi = P[0][u] == P[1][u] || P[0][u] == P[2][u] ? 0 : 1;
             int qi = P[0][u] == P[1][u] ? 1 : 2;
-            sl[u] = (d[u] > lo[u]) - (d[u] < lo[u]);
-            sh[u] = (d[u] > hi[u]) - (d[u] < hi[u]);
-            slide_sides(P[pi], P[qi], d, lo, hi, u, &sl[w], &sh[w]);
+            slide_square(P[pi], P[qi], lo, hi, u, &S);
             found = 1;
             continue;
         }
@@ -527,13 +585,23 @@ int cvt_insquare_build(const double *a, const double *b, const double *c,
                 else f = i;
             }
         if (e < 0 || f < 0) continue;
-        shared_sides(P[m], P[e], P[f], d, lo, hi, u, top, sl, sh);
+        shared_square(P[m], P[e], P[f], lo, hi, u, top, &S);
         found = 1;
     }
     if (!found) return filter ? filter : cvt_insquare_exact(a, b, c, d, ia, ib, ic, id, k);
-    if (sl[0] < 0 || sl[1] < 0 || sh[0] > 0 || sh[1] > 0) return -1;
+    int sl[2], sh[2];
+    for (int j = 0; j < 2; j++) {
+        sl[j] = side_sign(&S, 2 * j, d[j]);
+        if (sl[j] < 0) return -1;
+        sh[j] = side_sign(&S, 2 * j + 1, d[j]);
+        if (sh[j] > 0) return -1;
+    }
     if (sl[0] > 0 && sl[1] > 0 && sh[0] < 0 && sh[1] < 0) return 1;
     if (k) k->insquare_ties++;
+    /* one vertex on d's side: d is not in the closed triangle (that takes
+     * an edge along the side), so rule (a) does not speak */
+    int lt = lex_tie(&S, P, d, sl, sh);
+    if (lt) return lt;
     const cvt_idx I[3] = {ia, ib, ic};
     return tie_break(P, I, d, id, -1);
 }

@@ -4,6 +4,8 @@
  *   - points on a few vertical lines (x from a small set, y uniform);
  *   - the same on a few horizontal lines;
  *   - both at once (half the points on vertical lines, half on horizontal);
+ *   - both at once on 3 to 5 lines each way at the same coordinates (the
+ *     lines of a coarse grid, crossing at points of the set's lines);
  *   - integer points with repeats (duplicates merged by the build);
  * and each of them turned by a quarter (x, y) -> (-y, x): the conflict rules
  * commute with quarter turns, so the turned set must pass as well.
@@ -19,8 +21,12 @@
  * adjacency, Euler, convex hull), and two builds of one set agree.
  *
  * Before the settling pass of the triangulation (cvt_dt.c, linf_settle),
- * 7 of these 64 sets kept 300 such triangles in all, in sheared strips and
- * fans between lines; it must leave none. */
+ * 7 of the first 64 sets kept 300 such triangles in all, in sheared strips
+ * and fans between lines; it must leave none.  The lines at shared
+ * coordinates kept fans after it (a few sets in twenty, tens to hundreds
+ * of triangles each: 3 of these 16 sets, 583 triangles) until insertion
+ * tested the squares the cells' diagram meets (cvt_pred_linf.c, section
+ * 6). */
 #include "cvt_dt.h"
 #include "cvt_pred.h"
 #include "harness.h"
@@ -99,9 +105,10 @@ static size_t holding(const cvt_dt *dt, const char *name, const double *xy, size
     return bad;
 }
 
-enum { KIND_VLINES, KIND_HLINES, KIND_BOTH, KIND_INT, N_KINDS };
+enum { KIND_VLINES, KIND_HLINES, KIND_BOTH, KIND_INT, KIND_GRIDLINES, N_KINDS };
 static const char *kind_name[N_KINDS] = {"vertical lines", "horizontal lines",
-                                         "both lines", "integer points"};
+                                         "both lines", "integer points",
+                                         "lines at shared coordinates"};
 
 /* Set `seed` of a kind: n points in xy. */
 static void make_set(int kind, uint64_t seed, size_t n, double *xy)
@@ -109,6 +116,7 @@ static void make_set(int kind, uint64_t seed, size_t n, double *xy)
     cvt_rng r;
     cvt_rng_seed(&r, 1000 * (uint64_t)kind + seed);
     size_t lines = 6 + cvt_rng_next(&r) % 10; /* 6..15 lines */
+    if (kind == KIND_GRIDLINES) lines = 3 + seed % 3; /* 3..5 */
     double pos[16];
     for (size_t l = 0; l < lines; l++) pos[l] = cvt_rng_uniform(&r);
     size_t side = 20 + cvt_rng_next(&r) % 40; /* integer points: side^2 < 1.6 n */
@@ -119,6 +127,7 @@ static void make_set(int kind, uint64_t seed, size_t n, double *xy)
         case KIND_VLINES: p[0] = line, p[1] = u; break;
         case KIND_HLINES: p[0] = u, p[1] = line; break;
         case KIND_BOTH:
+        case KIND_GRIDLINES:
             if (i & 1) p[0] = line, p[1] = u;
             else p[0] = u, p[1] = line;
             break;
