@@ -97,17 +97,17 @@
  *    For H > W exchange x and y.  This centre is geometry for output and
  *    integration, never to decide topology again.
  *
- * 6. The construction's test (cvt_insquare_build).  The triangulation
- *    inserts points and flips edges with a variant of the test above that
- *    differs for sliding triples only: R is the one square of the family
- *    that the Voronoi diagram of the cells meets, instead of B.  The cells
+ * 6. The construction's test (cvt_insquare_build).  Insertion (the
+ *    Bowyer-Watson cavities of cvt_dt.c) uses a variant of the test above;
+ *    the flip passes after it and every check keep cvt_insquare.  The cells
  *    (cvt_cells_linf.c) compare distances in L-infinity first and in L2 to
- *    break ties.  For a wide sliding triple, the pair p, q sharing an end
- *    line x = xe are at the same L-infinity distance (their horizontal one)
- *    from every centre of the family, so L2 splits them along the line
- *    y = (py + qy) / 2, and the Voronoi vertex of the three is the centre
- *    at that height, clamped to the segment of centres [ymax - W/2,
- *    ymin + W/2]:
+ *    break ties, and where a triple has several circumsquares the variant
+ *    tests the one centred at the vertex of that diagram, S, instead of R:
+ *    (S) sliding, W > H.  The pair p, q sharing an end line x = xe are at
+ *        the same L-infinity distance (their horizontal one) from every
+ *        centre of the family, so L2 splits them along y = (py + qy) / 2,
+ *        and the vertex is the centre at that height, clamped to the
+ *        segment of centres [ymax - W/2, ymin + W/2]:
  *        S = [xmin, xmax] x [m - W/2, m + W/2],  m = (py + qy) / 2, or the
  *            lowest or the highest square of the family where m is clamped.
  *               +..........+ <- m + W/2
@@ -115,21 +115,30 @@
  *               |----------r          B, and S grown around the middle
  *               q__________|          of p and q
  *               +..........+ <- m - W/2
- *    S contains B, so every point that conflicts under section 2 conflicts
- *    here too; the extra ones lie strictly inside S above or below B.  Why:
- *    with R = B, a strip between two lines full of points is all ties (every
- *    point of the lines is on the boundary of every B), the index rule
- *    decides them, and insertion leaves fans of one point over long runs of
- *    the other line, whose squares reach over the next points of the lines
- *    (no flip undoes a fan: three of its four points are on one line).  With
- *    S the strip triangles conflict with the nearby points of the lines as
- *    the cells' diagram says, and insertion builds the strip as its dual.
- *    Ties (d on the boundary of S) follow rule (b) of section 3 with S for
- *    R (a, b and c lie on the boundary of S), and d in the closed triangle
- *    conflicts (rule (a)).  Exact: the sides of S are compared as signs of
- *    sums of at most six doubles (sum_sign), e.g. dy > m - W/2 iff
- *    2 dy - py - qy + xmax - xmin > 0.  The tests of the passes that check
- *    the result (cvt_insquare_strict) keep R = B.
+ *    (U) with the middle point m on a side line that another point e
+ *        shares (m on the top, e at a top corner; f the third point): the
+ *        larger squares hanging from that line are circumsquares too, and
+ *        L2 splits m and e at mu = (mx + ex) / 2, so S has its top side on
+ *        y = ymax, spans [mu - r, mu + r] with f on its far side, r =
+ *        |fx - mu|, and reaches down to ymax - 2r.  (Equal extents: the
+ *        same, along whichever axis has such a middle point.)
+ *    Other triples: S = R.  S contains R, so every point that conflicts
+ *    under section 2 conflicts here too.  Why: with R = B, a strip between
+ *    two lines full of points is all ties (every point of the lines is on
+ *    the boundary of every B), the index rule decides them, and insertion
+ *    leaves fans of one point over long runs of the other line, whose
+ *    squares reach over the next points of the lines (no flip undoes a fan:
+ *    three of its four points are on one line).  With S the strip triangles
+ *    conflict with the nearby points of the lines as the cells' diagram
+ *    says.  Ties, d on the boundary of S: d on one side of S (not a corner)
+ *    that holds exactly one vertex t (not at a corner) conflicts iff it is
+ *    strictly nearer than t to the middle of that side (the cells' L2
+ *    tie-break; d cannot be in the closed triangle there); otherwise, and
+ *    where d is as near as t, rules (a) and (b) of section 3 with S for R
+ *    (a, b and c lie on the boundary of S).  Exact: each side of S is twice
+ *    a sum of input coordinates, and d is compared with it as the sign of
+ *    a sum of at most 24 doubles (sum_sign), e.g. dy > m - W/2 iff
+ *    2 dy - py - qy + xmax - xmin > 0.
  *
  * The file must be compiled without floating-point contraction and with
  * IEEE double evaluation (SSE2 on x86-64), as the rest of cvt_pred.
@@ -508,7 +517,7 @@ static void shared_square(const double *m, const double *e, const double *f,
 }
 
 /* d on the boundary of S.  Where d is on one side of S (not a corner)
- * that holds one vertex t of the triple (not at a corner), the cells'
+ * whose line holds one vertex t of the triple (not at a corner), the cells'
  * tie-break speaks: near the centre, d and t are at the same L-infinity
  * distance, and the nearer in L2 owns it, so d conflicts iff it is nearer
  * the middle c of that side than t: sign((d - t)(d + t - 2 c)), exactly.
@@ -526,12 +535,14 @@ static int lex_tie(const lex_square *S, const double *const P[3], const double *
     }
     if (on != 1) return 0;
     const int k = j0 / 2, w = 1 - k;
-    int best = 1, any = 0; /* the smallest sign(|d - c| - |t - c|) */
+    int best = 1, any = 0; /* sign(|d - c| - |t - c|) */
     for (int i = 0; i < 3; i++) {
         const double *t = P[i];
-        if (side_sign(S, j0, t[k]) != 0 || side_sign(S, 2 * w, t[w]) <= 0 ||
-            side_sign(S, 2 * w + 1, t[w]) >= 0)
-            continue;
+        if (side_sign(S, j0, t[k]) != 0) continue;
+        /* a second vertex on the side line (a corner one too) */
+        if (any++) return 0;
+        if (side_sign(S, 2 * w, t[w]) <= 0 || side_sign(S, 2 * w + 1, t[w]) >= 0)
+            return 0;
         /* 2 (d + t - 2c) = 2 d + 2 t - (twice the low side) - (twice the high) */
         double x[24];
         int n = 0;
@@ -539,9 +550,7 @@ static int lex_tie(const lex_square *S, const double *const P[3], const double *
         for (int j = 0; j < S->n[2 * w]; j++) x[n++] = -S->t[2 * w][j];
         for (int j = 0; j < S->n[2 * w + 1]; j++) x[n++] = -S->t[2 * w + 1][j];
         int a = (d[w] > t[w]) - (d[w] < t[w]);
-        int c = a * sum_sign(x, n);
-        if (!any || c < best) best = c;
-        any++;
+        best = a * sum_sign(x, n);
     }
     if (any != 1 || best == 0) return 0;
     return best < 0 ? 1 : -1;
