@@ -97,6 +97,49 @@
  *    For H > W exchange x and y.  This centre is geometry for output and
  *    integration, never to decide topology again.
  *
+ * 6. The construction's test (cvt_insquare_build).  Insertion (the
+ *    Bowyer-Watson cavities of cvt_dt.c) uses a variant of the test above;
+ *    the flip passes after it and every check keep cvt_insquare.  The cells
+ *    (cvt_cells_linf.c) compare distances in L-infinity first and in L2 to
+ *    break ties, and where a triple has several circumsquares the variant
+ *    tests the one centred at the vertex of that diagram, S, instead of R:
+ *    (S) sliding, W > H.  The pair p, q sharing an end line x = xe are at
+ *        the same L-infinity distance (their horizontal one) from every
+ *        centre of the family, so L2 splits them along y = (py + qy) / 2,
+ *        and the vertex is the centre at that height, clamped to the
+ *        segment of centres [ymax - W/2, ymin + W/2]:
+ *        S = [xmin, xmax] x [m - W/2, m + W/2],  m = (py + qy) / 2, or the
+ *            lowest or the highest square of the family where m is clamped.
+ *               +..........+ <- m + W/2
+ *               p          :
+ *               |----------r          B, and S grown around the middle
+ *               q__________|          of p and q
+ *               +..........+ <- m - W/2
+ *    (U) with the middle point m on a side line that another point e
+ *        shares (m on the top, e at a top corner; f the third point): the
+ *        larger squares hanging from that line are circumsquares too, and
+ *        L2 splits m and e at mu = (mx + ex) / 2, so S has its top side on
+ *        y = ymax, spans [mu - r, mu + r] with f on its far side, r =
+ *        |fx - mu|, and reaches down to ymax - 2r.  (Equal extents: the
+ *        same, along whichever axis has such a middle point.)
+ *    Other triples: S = R.  S contains R, so every point that conflicts
+ *    under section 2 conflicts here too.  Why: with R = B, a strip between
+ *    two lines full of points is all ties (every point of the lines is on
+ *    the boundary of every B), the index rule decides them, and insertion
+ *    leaves fans of one point over long runs of the other line, whose
+ *    squares reach over the next points of the lines (no flip undoes a fan:
+ *    three of its four points are on one line).  With S the strip triangles
+ *    conflict with the nearby points of the lines as the cells' diagram
+ *    says.  Ties, d on the boundary of S: d on one side of S (not a corner)
+ *    that holds exactly one vertex t (not at a corner) conflicts iff it is
+ *    strictly nearer than t to the middle of that side (the cells' L2
+ *    tie-break; d cannot be in the closed triangle there); otherwise, and
+ *    where d is as near as t, rules (a) and (b) of section 3 with S for R
+ *    (a, b and c lie on the boundary of S).  Exact: each side of S is twice
+ *    a sum of input coordinates, and d is compared with it as the sign of
+ *    a sum of at most 24 doubles (sum_sign), e.g. dy > m - W/2 iff
+ *    2 dy - py - qy + xmax - xmin > 0.
+ *
  * The file must be compiled without floating-point contraction and with
  * IEEE double evaluation (SSE2 on x86-64), as the rest of cvt_pred.
  */
@@ -107,6 +150,11 @@
 /* Declared here until cvt_pred.h carries it (see the function below). */
 int cvt_linf_circumsquare(const double *a, const double *b, const double *c,
                           double *cx, double *cy, double *half);
+int cvt_insquare_build(const double *a, const double *b, const double *c,
+                       const double *d, cvt_idx ia, cvt_idx ib, cvt_idx ic,
+                       cvt_idx id, int filter, cvt_pred_counts *k);
+int cvt_insquare_region(const double *a, const double *b, const double *c,
+                        double box[4], int *rounded);
 
 /* Error of the rounded sum s = u + v, exactly (Fast2Sum after ordering by
  * magnitude).  s must be finite; then no step overflows, because each
@@ -347,6 +395,247 @@ int cvt_insquare_exact(const double *a, const double *b, const double *c,
     lo[0] = min3(a[0], b[0], c[0]), hi[0] = max3(a[0], b[0], c[0]);
     lo[1] = min3(a[1], b[1], c[1]), hi[1] = max3(a[1], b[1], c[1]);
     return tie(P, I, d, id, lo, hi);
+}
+
+/* Sign of the exact sum of the n doubles t[0..n) (n <= 24), finite and
+ * each at most 2^1020 in magnitude, as the validated points of a build are
+ * (larger ones are scaled down first, exactly: a build refuses a nonzero
+ * coordinate 2^400 times smaller than the largest).  Shewchuk's
+ * grow-expansion with exact two-sums; the sign of a nonoverlapping
+ * expansion is that of its largest nonzero component, the last one. */
+static int sum_sign(double *t, int n)
+{
+    double big = 0.0, abs_sum = 0.0, sum = 0.0;
+    for (int i = 0; i < n; i++) {
+        double a = fabs(t[i]);
+        big = a > big ? a : big;
+        abs_sum += a;
+        sum += t[i];
+    }
+    if (big > 0x1p1016) {
+        for (int i = 0; i < n; i++) t[i] *= 0x1p-16;
+    } else if (abs_sum > 0x1p-900 && fabs(sum) > 0x1p-47 * abs_sum) {
+        /* the rounded sum of n <= 24 terms is off by less than 24 units of
+         * roundoff of abs_sum (itself rounded by less than that), fewer
+         * than the 64 of the margin: its sign is the exact one */
+        return sum > 0.0 ? 1 : -1;
+    }
+    double e[24];
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        double q = t[i];
+        int k = 0;
+        for (int j = 0; j < m; j++) {
+            double s = q + e[j];
+            double err = sum_err(q, e[j], s);
+            q = s;
+            if (err != 0.0) e[k++] = err;
+        }
+        if (q != 0.0) e[k++] = q;
+        m = k;
+    }
+    if (m == 0) return 0;
+    return e[m - 1] > 0.0 ? 1 : -1;
+}
+
+/* The square S of section 6, each side as terms whose exact sum is twice
+ * its coordinate: side 2k is the low one along axis k, 2k + 1 the high
+ * one. */
+typedef struct lex_square {
+    double t[4][10];
+    int n[4];
+} lex_square;
+
+static void put(lex_square *S, int j, const double *t, int n)
+{
+    for (int i = 0; i < n; i++) S->t[j][i] = t[i];
+    S->n[j] = n;
+}
+
+/* sign(v - side j) */
+static int side_sign(const lex_square *S, int j, double v)
+{
+    double t[12];
+    int n = S->n[j];
+    if (n == 2 && S->t[j][0] == S->t[j][1]) /* a plain side */
+        return (v > S->t[j][0]) - (v < S->t[j][0]);
+    t[0] = v, t[1] = v;
+    for (int i = 0; i < n; i++) t[2 + i] = -S->t[j][i];
+    return sum_sign(t, n + 2);
+}
+
+/* A sliding triple, u its long axis: p, q share an end line. */
+static void slide_square(const double *p, const double *q, const double *lo,
+                         const double *hi, int u, lex_square *S)
+{
+    const int w = 1 - u;
+    double lu[2] = {lo[u], lo[u]}, hu[2] = {hi[u], hi[u]};
+    put(S, 2 * u, lu, 2);
+    put(S, 2 * u + 1, hu, 2);
+    double lw[2] = {lo[w], lo[w]}, hw[2] = {hi[w], hi[w]};
+    /* m against the segment of centres: m < hi_w - L/2 iff
+     * pw + qw - 2 hi_w + (hi_u - lo_u) < 0 */
+    double c1[6] = {p[w], q[w], -hi[w], -hi[w], hi[u], -lo[u]};
+    double c2[6] = {p[w], q[w], -lo[w], -lo[w], -hi[u], lo[u]};
+    if (sum_sign(c1, 6) < 0) { /* the highest square: [hi_w - L, hi_w] */
+        double t[6] = {hi[w], hi[w], -hi[u], -hi[u], lo[u], lo[u]};
+        put(S, 2 * w, t, 6);
+        put(S, 2 * w + 1, hw, 2);
+    } else if (sum_sign(c2, 6) > 0) { /* the lowest: [lo_w, lo_w + L] */
+        double t[6] = {lo[w], lo[w], hi[u], hi[u], -lo[u], -lo[u]};
+        put(S, 2 * w, lw, 2);
+        put(S, 2 * w + 1, t, 6);
+    } else { /* around m: m -/+ L/2 */
+        double t0[4] = {p[w], q[w], -hi[u], lo[u]}, t1[4] = {p[w], q[w], hi[u], -lo[u]};
+        put(S, 2 * w, t0, 4);
+        put(S, 2 * w + 1, t1, 4);
+    }
+}
+
+/* The middle point m (strictly inside the extent along u) on a side line
+ * across u that e shares (top: the high one); f the third point.  S spans
+ * [mu - r, mu + r] along u, mu = (m_u + e_u) / 2, with f on one end (r =
+ * |f_u - mu|), and 2r along w from the shared line. */
+static void shared_square(const double *m, const double *e, const double *f,
+                          const double *lo, const double *hi, int u, int top,
+                          lex_square *S)
+{
+    const int w = 1 - u;
+    int right = f[u] > e[u];
+    double fu[2] = {f[u], f[u]}, mu[6] = {m[u], m[u], e[u], e[u], -f[u], -f[u]};
+    put(S, 2 * u, right ? mu : fu, right ? 6 : 2);
+    put(S, 2 * u + 1, right ? fu : mu, right ? 2 : 6);
+    /* twice the far side: 2 base -/+ 4r, 4r = g (4 f_u - 2 m_u - 2 e_u),
+     * g = +1 when f is on the right */
+    double g = right ? 1.0 : -1.0, sgn = top ? -1.0 : 1.0, base = top ? hi[w] : lo[w];
+    double t[10] = {base, base};
+    for (int i = 0; i < 4; i++) t[2 + i] = sgn * g * f[u];
+    t[6] = t[7] = -sgn * g * m[u], t[8] = t[9] = -sgn * g * e[u];
+    double b[2] = {base, base};
+    put(S, 2 * w, top ? t : b, top ? 10 : 2);
+    put(S, 2 * w + 1, top ? b : t, top ? 2 : 10);
+}
+
+/* d on the boundary of S.  Where d is on one side of S (not a corner)
+ * whose line holds one vertex t of the triple (not at a corner), the cells'
+ * tie-break speaks: near the centre, d and t are at the same L-infinity
+ * distance, and the nearer in L2 owns it, so d conflicts iff it is nearer
+ * the middle c of that side than t: sign((d - t)(d + t - 2 c)), exactly.
+ * Otherwise, or where d is as near as t, 0: the index rule decides (on a
+ * side holding two vertices, the sliding pair, the cells' rule made
+ * insertion into points on ten vertical lines several times slower, with
+ * cavities of hundreds of triangles that shrinking then cut back). */
+static int lex_tie(const lex_square *S, const double *const P[3], const double *d,
+                   const int sl[2], const int sh[2])
+{
+    int j0 = -1, on = 0;
+    for (int k = 0; k < 2; k++) {
+        if (sl[k] == 0) j0 = 2 * k, on++;
+        if (sh[k] == 0) j0 = 2 * k + 1, on++;
+    }
+    if (on != 1) return 0;
+    const int k = j0 / 2, w = 1 - k;
+    int best = 1, any = 0; /* sign(|d - c| - |t - c|) */
+    for (int i = 0; i < 3; i++) {
+        const double *t = P[i];
+        if (side_sign(S, j0, t[k]) != 0) continue;
+        /* a second vertex on the side line (a corner one too) */
+        if (any++) return 0;
+        if (side_sign(S, 2 * w, t[w]) <= 0 || side_sign(S, 2 * w + 1, t[w]) >= 0)
+            return 0;
+        /* 2 (d + t - 2c) = 2 d + 2 t - (twice the low side) - (twice the high) */
+        double x[24];
+        int n = 0;
+        x[n++] = d[w], x[n++] = d[w], x[n++] = t[w], x[n++] = t[w];
+        for (int j = 0; j < S->n[2 * w]; j++) x[n++] = -S->t[2 * w][j];
+        for (int j = 0; j < S->n[2 * w + 1]; j++) x[n++] = -S->t[2 * w + 1][j];
+        int a = (d[w] > t[w]) - (d[w] < t[w]);
+        best = a * sum_sign(x, n);
+    }
+    if (any != 1 || best == 0) return 0;
+    return best < 0 ? 1 : -1;
+}
+
+/* The construction's test (section 6): +1 or -1, never 0.  filter: the
+ * in-square filter's answer for the same four points, or 0; for a triple
+ * whose region is section 2's, a nonzero one stands. */
+int cvt_insquare_build(const double *a, const double *b, const double *c,
+                       const double *d, cvt_idx ia, cvt_idx ib, cvt_idx ic,
+                       cvt_idx id, int filter, cvt_pred_counts *k)
+{
+    const double *const P[3] = {a, b, c};
+    double lo[2], hi[2];
+    lo[0] = min3(a[0], b[0], c[0]), hi[0] = max3(a[0], b[0], c[0]);
+    lo[1] = min3(a[1], b[1], c[1]), hi[1] = max3(a[1], b[1], c[1]);
+    int wh = cmp_diff(hi[0], lo[0], hi[1], lo[1]);
+    lex_square S;
+    int found = 0;
+    /* the long axis u; with equal extents either may carry the case */
+    for (int u = wh >= 0 ? 0 : 1; u <= (wh > 0 ? 0 : 1) && !found; u++) {
+        const int w = 1 - u;
+        int m = -1;
+        for (int i = 0; i < 3; i++)
+            if (P[i][u] > lo[u] && P[i][u] < hi[u]) m = i;
+        if (m < 0) {
+            if (wh == 0) continue; /* B is the square */
+            /* sliding: the pair on one end line */
+            int pi = P[0][u] == P[1][u] || P[0][u] == P[2][u] ? 0 : 1;
+            int qi = P[0][u] == P[1][u] ? 1 : 2;
+            slide_square(P[pi], P[qi], lo, hi, u, &S);
+            found = 1;
+            continue;
+        }
+        int top = P[m][w] == hi[w];
+        if (!top && P[m][w] != lo[w]) continue;
+        int e = -1, f = -1;
+        for (int i = 0; i < 3; i++)
+            if (i != m) {
+                if (P[i][w] == P[m][w]) e = i;
+                else f = i;
+            }
+        if (e < 0 || f < 0) continue;
+        shared_square(P[m], P[e], P[f], lo, hi, u, top, &S);
+        found = 1;
+    }
+    if (!found) return filter ? filter : cvt_insquare_exact(a, b, c, d, ia, ib, ic, id, k);
+    int sl[2], sh[2];
+    for (int j = 0; j < 2; j++) {
+        sl[j] = side_sign(&S, 2 * j, d[j]);
+        if (sl[j] < 0) return -1;
+        sh[j] = side_sign(&S, 2 * j + 1, d[j]);
+        if (sh[j] > 0) return -1;
+    }
+    if (sl[0] > 0 && sl[1] > 0 && sh[0] < 0 && sh[1] < 0) return 1;
+    if (k) k->insquare_ties++;
+    /* one vertex on d's side: d is not in the closed triangle (that takes
+     * an edge along the side), so rule (a) does not speak */
+    int lt = lex_tie(&S, P, d, sl, sh);
+    if (lt) return lt;
+    const cvt_idx I[3] = {ia, ib, ic};
+    return tie_break(P, I, d, id, -1);
+}
+
+/* The conflict region R of (a, b, c) (section 2) for searches over it:
+ * box = {x0, x1, y0, y1}; a side on a side line of B (every side but the
+ * one an (U) square hangs out to) is that coordinate exactly, and bit i of
+ * *rounded is set for side i when it is rounded (base + (p - q), up to
+ * two roundings).  Returns the kind as cvt_linf_circumsquare does (0: no
+ * circumsquare, box and *rounded untouched). */
+int cvt_insquare_region(const double *a, const double *b, const double *c,
+                        double box[4], int *rounded)
+{
+    const double *const P[3] = {a, b, c};
+    region r;
+    bbox(P, &r);
+    classify(P, &r);
+    if (r.kind == KIND_NONE) return 0;
+    const side sd[4] = {r.x0, r.x1, r.y0, r.y1};
+    *rounded = 0;
+    for (int i = 0; i < 4; i++) {
+        box[i] = sd[i].off ? sd[i].base + (sd[i].p - sd[i].q) : sd[i].base;
+        if (sd[i].off) *rounded |= 1 << i;
+    }
+    return r.kind;
 }
 
 /* The L-infinity circumsquare of (a, b, c) (section 5): centre (cx, cy) and
