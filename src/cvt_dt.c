@@ -344,19 +344,6 @@ static inline int insquare(cvt_dt *dt, cvt_idx a, cvt_idx b, cvt_idx c, cvt_idx 
                               ID(dt, c), ID(dt, d), &dt->stats.pred);
 }
 
-/* The construction's conflict test (cvt_pred_linf.c, section 6): the
- * in-square test, except that a sliding triple, or one whose middle point
- * shares its side line with another, tests the square of its circumsquares
- * that the cells' diagram meets, which contains the test's region.
- * Insertion uses it; the flip passes after it use cvt_insquare.  Declared
- * here until cvt_pred.h carries it. */
-int cvt_insquare_build(const double *a, const double *b, const double *c,
-                       const double *d, cvt_idx ia, cvt_idx ib, cvt_idx ic,
-                       cvt_idx id, int filter, cvt_pred_counts *k);
-/* The conflict region's box, its exact and rounded sides (cvt_pred_linf.c). */
-int cvt_insquare_region(const double *a, const double *b, const double *c,
-                        double box[4], int *rounded);
-
 /* Do two of a, b and c share a coordinate?  Every triple the two tests
  * treat differently does, so where none is shared the in-square filter's
  * answer is the construction's as well (and random points never share

@@ -388,6 +388,24 @@ static inline int cvt_insquare(const double *a, const double *b,
 int cvt_insquare_strict(const double *a, const double *b, const double *c,
                         const double *d);
 
+/* The construction's conflict test (cvt_pred_linf.c, section 6): the
+ * in-square test, except that a sliding triple, or one whose middle point
+ * shares its side line with another, tests the square of its circumsquares
+ * that the cells' diagram meets, which contains the test's region.
+ * Insertion uses it; the flip passes after it use cvt_insquare.  filter:
+ * the in-square filter's answer when known (see cvt_dt.c). */
+int cvt_insquare_build(const double *a, const double *b, const double *c,
+                       const double *d, cvt_idx ia, cvt_idx ib, cvt_idx ic,
+                       cvt_idx id, int filter, cvt_pred_counts *k);
+
+/* The conflict region's box of the triangle (a, b, c), for searches over
+ * it: box = {x0, x1, y0, y1}, a side exact where it lies on a side line of
+ * the bounding box, and bit i of *rounded set when side i is rounded.
+ * Returns the kind as cvt_linf_circumsquare does (0: no circumsquare, box
+ * untouched).  See cvt_pred_linf.c. */
+int cvt_insquare_region(const double *a, const double *b, const double *c,
+                        double box[4], int *rounded);
+
 /* Exact sign of (a - b) - (c - d) for finite doubles: the basic comparison of
  * coordinate differences the L-infinity predicates are built from. */
 int cvt_cmp_diff(double a, double b, double c, double d);

@@ -147,15 +147,6 @@
 
 #include "cvt_pred.h"
 
-/* Declared here until cvt_pred.h carries it (see the function below). */
-int cvt_linf_circumsquare(const double *a, const double *b, const double *c,
-                          double *cx, double *cy, double *half);
-int cvt_insquare_build(const double *a, const double *b, const double *c,
-                       const double *d, cvt_idx ia, cvt_idx ib, cvt_idx ic,
-                       cvt_idx id, int filter, cvt_pred_counts *k);
-int cvt_insquare_region(const double *a, const double *b, const double *c,
-                        double box[4], int *rounded);
-
 /* Error of the rounded sum s = u + v, exactly (Fast2Sum after ordering by
  * magnitude).  s must be finite; then no step overflows, because each
  * intermediate is exactly representable. */
