@@ -817,6 +817,63 @@ static FLATTEN cvt_status cavity_linf(cvt_dt *dt, cvt_idx ip, size_t *pk, size_t
     return cavity_search_(dt, ip, pk, pm, 0, 1);
 }
 
+static void flip(cvt_dt *dt, cvt_idx t, int i);
+
+/* Turns triangle t's local numbering by one (vertex 1 to local 0). */
+static inline void rotate_tri(cvt_dt *dt, cvt_idx t)
+{
+    cvt_idx *v = dt->tri_v + 3 * (size_t)t, *a = dt->tri_adj + 3 * (size_t)t;
+    cvt_idx v0 = v[0], a0 = a[0];
+    v[0] = v[1], v[1] = v[2], v[2] = v0;
+    a[0] = a[1], a[1] = a[2], a[2] = a0;
+}
+
+/* L-inf only, after a cavity was shrunk: the triangles shrinking left out
+ * (or all but the ones containing p, in its fallback) may still hold p
+ * strictly inside their conflict region, and stay in the triangulation
+ * as bad triangles that no later insertion takes away (on ten vertical
+ * lines, the seeds of the sheared strips and fans that linf_settle is
+ * left with).  Lawson flips from p's fan repair those next to it: the
+ * edge opposite p of a fan triangle (u, v, p) is flipped when the finite
+ * triangle across holds p strictly (cvt_insquare_strict: no tie rule, so
+ * no flip is ever traded back) and the quadrilateral is strictly convex;
+ * the two new triangles, p at local 2 again, are looked at in turn.  The
+ * new triangles are dt->stack[0..m); at most LINF_INS_FLIPS flips. */
+enum { LINF_INS_FLIPS = 64 };
+static cvt_status linf_insert_flips(cvt_dt *dt, cvt_idx ip, size_t m)
+{
+    const cvt_idx inf = CVT_DT_INF(dt);
+    const double *p = P(dt, ip);
+    size_t top = m;
+    cvt_idx *st = dt->stack;
+    int left = LINF_INS_FLIPS;
+    while (top && left) {
+        cvt_idx t = st[--top];
+        const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+        if (v[2] != ip || v[0] == inf || v[1] == inf) continue;
+        cvt_idx n = dt->tri_adj[3 * (size_t)t + 2];
+        const cvt_idx *w = dt->tri_v + 3 * (size_t)n;
+        if (w[0] == inf || w[1] == inf || w[2] == inf) continue;
+        cvt_idx d = w[back_index(dt, n, t)];
+        if (cvt_insquare_strict(P(dt, w[0]), P(dt, w[1]), P(dt, w[2]), p) <= 0) continue;
+        if (cvt_orient2d(p, P(dt, v[0]), P(dt, d), &dt->stats.pred) <= 0 ||
+            cvt_orient2d(p, P(dt, d), P(dt, v[1]), &dt->stats.pred) <= 0)
+            continue;
+        flip(dt, t, 2); /* t = (p, u, d), n = (p, d, v) */
+        dt->stats.flips++;
+        left--;
+        rotate_tri(dt, t);
+        rotate_tri(dt, n);
+        if (top + 2 > dt->cap_stack) {
+            CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
+            st = dt->stack;
+        }
+        st[top++] = t;
+        st[top++] = n;
+    }
+    return CVT_OK;
+}
+
 /* Inserts point ip.  *hint: a triangle to start the walk from; receives one
  * of the new triangles. */
 static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
@@ -883,6 +940,7 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
     }
     /* search over neighbours; the cavity list doubles as the work list, and
      * the boundary is recorded as it is met */
+    size_t shrinks0 = dt->stats.cavity_shrinks;
     if (dt->norm == CVT_NORM_L2)
         CVT_TRY(cavity_l2(dt, ip, &k, &m));
     else
@@ -942,6 +1000,8 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
             if (v[0] == CVT_DT_INF(dt) || v[1] == CVT_DT_INF(dt)) dt->hull_touched = 1;
         }
     }
+    if (dt->norm == CVT_NORM_LINF && dt->stats.cavity_shrinks != shrinks0)
+        CVT_TRY(linf_insert_flips(dt, ip, m));
     *hint = T;
     return CVT_OK;
 }
