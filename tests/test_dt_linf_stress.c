@@ -46,10 +46,35 @@ typedef struct by_x {
 
 static const double *g_xy;
 
+/* by x, then by y (for the runs of one x: points on a vertical line) */
 static int cmp_x(const void *pa, const void *pb)
 {
-    double a = g_xy[2 * *(const size_t *)pa], b = g_xy[2 * *(const size_t *)pb];
-    return (a > b) - (a < b);
+    const double *a = g_xy + 2 * *(const size_t *)pa, *b = g_xy + 2 * *(const size_t *)pb;
+    if (a[0] != b[0]) return (a[0] > b[0]) - (a[0] < b[0]);
+    return (a[1] > b[1]) - (a[1] < b[1]);
+}
+
+/* First position from lo on whose x is > x. */
+static size_t past_x(const by_x *o, size_t lo, double x)
+{
+    size_t hi = o->n;
+    while (lo < hi) {
+        size_t m = lo + (hi - lo) / 2;
+        if (o->xy[2 * o->ord[m]] <= x) lo = m + 1;
+        else hi = m;
+    }
+    return lo;
+}
+
+/* First position in o->ord[lo..hi) (one run of equal x) whose y is >= y. */
+static size_t lower_y(const by_x *o, size_t lo, size_t hi, double y)
+{
+    while (lo < hi) {
+        size_t m = lo + (hi - lo) / 2;
+        if (o->xy[2 * o->ord[m] + 1] < y) lo = m + 1;
+        else hi = m;
+    }
+    return lo;
 }
 
 /* First position in o->ord whose x is >= x. */
@@ -83,12 +108,30 @@ static size_t holding(const cvt_dt *dt, const char *name, const double *xy, size
                      *c = xy + 2 * (size_t)v[2];
         double cx, cy, h;
         if (cvt_linf_circumsquare(a, b, c, &cx, &cy, &h) == 0) continue;
-        /* the region lies within x in [cx - h, cx + h] (for a sliding
-         * family the box, narrower); rounding is covered by a margin */
+        /* the region lies within [cx - h, cx + h] x [cy - h, cy + h] (for
+         * a sliding family the box, narrower); rounding is covered by a
+         * margin */
         double m = 1e-9 * (fabs(cx) + h + 1);
+        double my = 1e-9 * (fabs(cy) + h + 1), ylo = cy - h - my, yhi = cy + h + my;
+        size_t run_end = 0; /* the run of one x that k is in, when k < run_end */
         for (size_t k = lower_x(&o, cx - h - m); k < n; k++) {
             size_t i = o.ord[k];
-            if (xy[2 * i] > cx + h + m) break;
+            double x = xy[2 * i];
+            if (x > cx + h + m) break;
+            if (k >= run_end) {
+                /* a new x: within its run (sorted by y), only the square's rows */
+                run_end = past_x(&o, k, x);
+                k = lower_y(&o, k, run_end, ylo);
+                if (k == run_end) {
+                    k--;
+                    continue;
+                }
+                i = o.ord[k];
+            }
+            if (xy[2 * i + 1] > yhi) {
+                k = run_end - 1;
+                continue;
+            }
             if (i == v[0] || i == v[1] || i == v[2] || dt->dup_of[i] != i) continue;
             if (cvt_insquare_strict(a, b, c, xy + 2 * i) > 0) {
                 if (bad++ == 0)
@@ -190,8 +233,40 @@ static void test_stress(void)
               "their conflict region", total, failing, sets);
 }
 
+/* The benchmark's hardest set, smaller: 5e4 points on ten vertical lines
+ * (x = 0.05 + 0.1 k, y uniform).  Between two adjacent lines every
+ * triangle joining them is good (a sliding square, whose region is the
+ * bounding box, with the lines' points on its boundary), so a bad one is a
+ * fan or a sheared strip.  Insertion left the seeds of those (a triangle
+ * the shrunk cavity left out, still holding the point inserted) until it
+ * flipped them away from the new fan (cvt_dt.c, linf_insert_flips):
+ * 1258 bad triangles before that, which the settling pass could not
+ * remove. */
+static void test_ten_lines(void)
+{
+    size_t n = 50000;
+    double *xy = malloc(2 * n * sizeof *xy);
+    cvt_rng r;
+    cvt_rng_seed(&r, 1);
+    for (size_t i = 0; i < n; i++) {
+        xy[2 * i] = 0.05 + 0.1 * (double)(cvt_rng_next(&r) % 10);
+        xy[2 * i + 1] = cvt_rng_uniform(&r);
+    }
+    cvt_dt dt;
+    cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
+    CHECK_OK(cvt_dt_build(&dt, xy, n));
+    char why[256] = "";
+    CHECK_MSG(cvt_dt_check(&dt, why, sizeof why) == CVT_OK, "ten lines: %s", why);
+    size_t bad = holding(&dt, "ten lines", xy, n);
+    CHECK_MSG(bad == 0, "ten lines (%zu points): %zu triangles hold a point strictly inside "
+              "their conflict region", n, bad);
+    cvt_dt_free(&dt);
+    free(xy);
+}
+
 int main(void)
 {
     RUN(test_stress);
+    RUN(test_ten_lines);
     return harness_summary("test_dt_linf_stress");
 }
