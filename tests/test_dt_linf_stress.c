@@ -241,13 +241,13 @@ static void test_stress(void)
  * the shrunk cavity left out, still holding the point inserted) until it
  * flipped them away from the new fan (cvt_dt.c, linf_insert_flips):
  * 1258 bad triangles before that, which the settling pass could not
- * remove. */
-static void test_ten_lines(void)
+ * remove.  At 1e5 points (seed 2) the triangles left out away from the fan
+ * kept 2013 until they were flipped from as well (linf_held_flips). */
+static void ten_lines(size_t n, uint64_t seed)
 {
-    size_t n = 50000;
     double *xy = malloc(2 * n * sizeof *xy);
     cvt_rng r;
-    cvt_rng_seed(&r, 1);
+    cvt_rng_seed(&r, seed);
     for (size_t i = 0; i < n; i++) {
         xy[2 * i] = 0.05 + 0.1 * (double)(cvt_rng_next(&r) % 10);
         xy[2 * i + 1] = cvt_rng_uniform(&r);
@@ -264,9 +264,13 @@ static void test_ten_lines(void)
     free(xy);
 }
 
+static void test_ten_lines(void) { ten_lines(50000, 1); }
+static void test_ten_lines_1e5(void) { ten_lines(100000, 2); }
+
 int main(void)
 {
     RUN(test_stress);
     RUN(test_ten_lines);
+    RUN(test_ten_lines_1e5);
     return harness_summary("test_dt_linf_stress");
 }
