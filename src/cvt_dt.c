@@ -1886,7 +1886,8 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
  * a list, and the slots of the triangles a kept move makes.  On uniform
  * points nearly every candidate is good at once: one search each.  Bounds:
  * the flip budget counts the flips kept; LINF_EFFORT flips a triangle
- * (tried, undone ones included) for the whole pass.  Not a proof either:
+ * plus LINF_EFFORT_MIN (tried, undone ones included) for the whole pass.
+ * Not a proof either:
  * with thousands of points on four vertical and four horizontal lines at
  * the same four coordinates, a few sets in twenty keep bad triangles (some
  * go with a larger effort, at several times the cost), and such sets take
@@ -1896,16 +1897,23 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
  * LINF_VISITS_MIN: without a bound, 2e5 points on ten vertical lines took
  * minutes (searches over long slivers' squares, forced edges walked across
  * strips) where the build alone takes about 2 s; with it, about 8 s.  The
- * constant part is what the hardest of the stress sets needs (between 3e7
- * and 1e8 units at 4200 points), so small sets are settled fully.  When
- * the work runs out, the move under way is undone and the pass stops. */
+ * constant parts are what the hardest of the stress sets needs, so small
+ * sets are settled fully: lines at shared coordinates, seed 63 turned
+ * (4200 points), tries about 1.8e6 flips in 2e8 units of work; with 1e5
+ * flips and 1e8 units it stopped early and kept 55 bad triangles.  When the work runs
+ * out, the move under way is undone and the pass stops. */
 #ifndef LINF_VISITS
 #define LINF_VISITS 64
 #endif
 #ifndef LINF_VISITS_MIN
 #define LINF_VISITS_MIN 100000000
 #endif
-enum { LINF_DEPTH = 3, LINF_EFFORT = 64 };
+/* and, below LINF_SMALL finite triangles, LINF_VISITS_SMALL for each one
+ * short of it: small sets get about three times LINF_VISITS_MIN, sets of
+ * 1e5 points and more no more than before (2e5 points on ten vertical
+ * lines, which spend it all, took 11 s with 3e8 for all instead of 6.4 s) */
+enum { LINF_SMALL = 200000, LINF_VISITS_SMALL = 1000 };
+enum { LINF_DEPTH = 3, LINF_EFFORT = 64, LINF_EFFORT_MIN = 2000000 };
 
 typedef struct linf_settle_state {
     linf_flip_state *fs;
@@ -2373,8 +2381,10 @@ static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
     /* the hull flags, one byte a vertex, after the flip counts in first_of
      * (4 (n + 1) bytes) */
     CVT_ASSERT(nt + n + 1 <= 4 * (n + 1));
-    linf_settle_state ss = {fs, fs->nflip + nt, 0, LINF_EFFORT * nt + 100000,
-                            LINF_VISITS * nt + LINF_VISITS_MIN, 0};
+    linf_settle_state ss = {fs, fs->nflip + nt, 0, LINF_EFFORT * nt + LINF_EFFORT_MIN,
+                            LINF_VISITS * nt + LINF_VISITS_MIN +
+                                (nt < LINF_SMALL ? LINF_VISITS_SMALL * (LINF_SMALL - nt) : 0),
+                            0};
     memset(ss.hull, 0, n + 1);
     for (size_t g = nt; g < total; g++)
         ss.hull[dt->tri_v[3 * g]] = ss.hull[dt->tri_v[3 * g + 1]] = 1;

@@ -264,12 +264,42 @@ static void ten_lines(size_t n, uint64_t seed)
     free(xy);
 }
 
+/* Lines at shared coordinates, seed 63 turned (4200 points on three
+ * vertical and three horizontal lines at the same three coordinates): the
+ * settling pass ran out of its flip effort there (about 1.8e6 flips tried,
+ * 2e8 units of work, where its constant parts allowed 1e5 and 1e8) and
+ * left 55 triangles joining a point of one line across to the far line,
+ * pinned by a third point on another line so that their square reaches
+ * over the near points of the first one (locally every quadrilateral
+ * ties). */
+static void test_gridlines_63(void)
+{
+    size_t n = 1000 + 400 * (63 % 8 + 1);
+    double *xy = malloc(2 * n * sizeof *xy);
+    make_set(KIND_GRIDLINES, 63, n, xy);
+    for (size_t i = 0; i < n; i++) {
+        double x = xy[2 * i];
+        xy[2 * i] = -xy[2 * i + 1], xy[2 * i + 1] = x;
+    }
+    cvt_dt dt;
+    cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
+    CHECK_OK(cvt_dt_build(&dt, xy, n));
+    char why[256] = "";
+    CHECK_MSG(cvt_dt_check(&dt, why, sizeof why) == CVT_OK, "grid lines 63: %s", why);
+    size_t bad = holding(&dt, "grid lines seed 63 turned", xy, n);
+    CHECK_MSG(bad == 0, "grid lines seed 63 turned: %zu triangles hold a point strictly "
+              "inside their conflict region", bad);
+    cvt_dt_free(&dt);
+    free(xy);
+}
+
 static void test_ten_lines(void) { ten_lines(50000, 1); }
 static void test_ten_lines_1e5(void) { ten_lines(100000, 2); }
 
 int main(void)
 {
     RUN(test_stress);
+    RUN(test_gridlines_63);
     RUN(test_ten_lines);
     RUN(test_ten_lines_1e5);
     return harness_summary("test_dt_linf_stress");
