@@ -1887,11 +1887,14 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
  * points nearly every candidate is good at once: one search each.  Bounds:
  * the flip budget counts the flips kept; LINF_EFFORT flips a triangle
  * plus LINF_EFFORT_MIN (tried, undone ones included) for the whole pass.
- * Not a proof either:
- * with thousands of points on four vertical and four horizontal lines at
- * the same four coordinates, a few sets in twenty keep bad triangles (some
- * go with a larger effort, at several times the cost), and such sets take
- * about a second each here; the work is bounded (LINF_VISITS below). */
+ * Not a proof either: a set that needs more than the bounds keeps bad
+ * triangles.  Where every local test is a tie (a fan's apex pinned by a
+ * third point whose square takes in the next point of the apex's line,
+ * with all three vertices across on the square's edge), the pass clears
+ * the set only by trying and undoing moves many times: the hardest known
+ * set (three vertical and three horizontal lines at the same coordinates,
+ * 4200 points, in tests/test_dt_linf_stress.c) needs about 1.8e6 flips
+ * tried and 2e8 units of work; the work is bounded (LINF_VISITS below). */
 /* The pass's work (triangles visited by its searches and walks, pairs
  * compared) is bounded by LINF_VISITS a finite triangle plus
  * LINF_VISITS_MIN: without a bound, 2e5 points on ten vertical lines took
