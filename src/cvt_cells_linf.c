@@ -40,11 +40,13 @@
  *      of the cell cut it too.
  * The fast path (dual_fast), taken by nearly every cell of an L-inf
  * Delaunay triangulation: when every triangle of the fan has a unique
- * circumsquare that holds no generator but its own three (tri_square, made
- * for every triangle first, with its centre, for the three cells that read
- * it),
- * the fan's polygon needs only its own checks (dual_poly): the squares'
- * emptiness stands for both inside_all's ring test and the certificate.
+ * circumsquare that holds no generator but its own three (made for every
+ * triangle first, with its centre, for the three cells that read it:
+ * proved for whole regions at once by a local certificate, certify, where
+ * the generators are irregular, else by a scan of the grid each,
+ * tri_square), the fan's polygon needs only its own checks (dual_poly):
+ * the squares' emptiness stands for both inside_all's ring test and the
+ * certificate.
  * The fans are walked four at a time ahead of their cells (walk_fans).
  * Cells are made in the triangulation's insertion (Hilbert) order, so the
  * vertices and triangles a cell reads were mostly read by the cell before:
@@ -871,10 +873,31 @@ typedef struct builder {
      * bucket's numbers) */
     double rmax;
     v4d gorg, gin, gtop;
+    /* the certificate's tables (see certify), of the failing edges' boxes:
+     * on coarse cells (cnx x cny, 2^CERT_SHIFT buckets a side) fdiff, a
+     * difference table of (cnx + 1) x (cny + 1) words, and fsum, the
+     * cells within one of a covered one; on buckets gdiff, the same, and
+     * gsum, the prefix sums of the covered buckets, (nx + 1) x (ny + 1)
+     * words each; nfail: the marks */
+    int32_t *fdiff, *gdiff;
+    uint32_t *fsum, *gsum;
+    size_t cnx, cny, nfail;
+    uint32_t *ckey;  /* n_tri: a certified triangle's vertex 0's coarse cell */
+    uint32_t *vcell; /* n_points: each generator's coarse cell */
+    double cside; /* a coarse cell's shorter side, less a little */
+    double empty; /* the fraction of empty buckets (build_grid) */
+    unsigned char *cert_out; /* NULL, or the test hook's (cvt_cells_linf_certified) */
 } builder;
 
 /* one bit each, so that a fan's states are read as their union */
-enum { TRI_BAD = 1, TRI_GOOD = 2, TRI_NEAR = 4 };
+enum { TRI_BAD = 1, TRI_GOOD = 2, TRI_NEAR = 4, TRI_CERT = 8 /* inside certify only */ };
+
+/* The certificate's coarse cells: 2^CERT_SHIFT buckets a side. */
+enum { CERT_SHIFT = 3 };
+
+/* The fraction of empty grid buckets above which the triangles' states
+ * come from the certificate rather than a scan each (build_in_order). */
+#define CERT_EMPTY 0.2
 
 /* Grid bucket counts above this send the certificate to the flood. */
 enum { GRID_MAX_SCAN = 96 };
@@ -901,7 +924,14 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     size_t nbk = gr->nx * gr->ny;
     gr->x0 = dom->xmin, gr->y0 = dom->ymin;
     gr->ix = (double)gr->nx / w, gr->iy = (double)gr->ny / h;
-    size_t words = (nbk + 1) + n + n + (n + 1) + nt;
+    B->cnx = ((gr->nx - 1) >> CERT_SHIFT) + 1, B->cny = ((gr->ny - 1) >> CERT_SHIFT) + 1;
+    /* a coarse cell's shorter side, a little less for the roundings of the
+     * formula */
+    double cw = (double)(1 << CERT_SHIFT) * w / (double)gr->nx;
+    double chh = (double)(1 << CERT_SHIFT) * h / (double)gr->ny;
+    B->cside = (cw < chh ? cw : chh) * (1 - 0x1p-20);
+    size_t nbt = (B->cnx + 1) * (B->cny + 1), nbf = (gr->nx + 1) * (gr->ny + 1);
+    size_t words = (nbk + 1) + n + n + (n + 1) + nt + 2 * nbt + 2 * nbf + nt + n;
     size_t need = 2 * n + (words + 1) / 2 + 2 * nt + (nt + 7) / 8;
     if (need > c->cap_cc) CVT_TRY(cvt_grow(c->alloc, (void **)&c->cc, &c->cap_cc, need, sizeof(double)));
     double *pts = c->cc;
@@ -909,6 +939,9 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     *count = id + n;
     B->vmark = *count + n, B->tmark = B->vmark + n + 1;
     memset(B->vmark, 0, (n + 1 + nt) * sizeof *B->vmark);
+    B->fdiff = (int32_t *)(void *)(B->tmark + nt), B->fsum = (uint32_t *)(void *)(B->fdiff + nbt);
+    B->gdiff = (int32_t *)(void *)(B->fsum + nbt), B->gsum = (uint32_t *)(void *)(B->gdiff + nbf);
+    B->ckey = B->gsum + nbf, B->vcell = B->ckey + nt;
     B->tc = c->cc + 2 * n + (words + 1) / 2;
     B->tstate = (unsigned char *)(void *)(B->tc + 2 * nt);
     memset(B->tstate, 0, nt);
@@ -917,11 +950,15 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     /* the bucket of each point is kept in id[] until the placement */
     for (size_t i = 0; i < n; i++) {
         if (dt->dup_of[i] != i) continue;
-        size_t b = bucket_y(gr, xy[2 * i + 1]) * gr->nx + bucket_x(gr, xy[2 * i]);
+        size_t bx = bucket_x(gr, xy[2 * i]), by = bucket_y(gr, xy[2 * i + 1]);
+        size_t b = by * gr->nx + bx;
         id[i] = (cvt_idx)b;
+        B->vcell[i] = (uint32_t)((by >> CERT_SHIFT) * B->cnx + (bx >> CERT_SHIFT));
         st[b + 1]++;
     }
-    for (size_t b = 0; b < nbk; b++) st[b + 1] += st[b];
+    size_t empty = 0;
+    for (size_t b = 0; b < nbk; b++) empty += st[b + 1] == 0, st[b + 1] += st[b];
+    B->empty = (double)empty / (double)nbk;
     /* place with st[b] as the cursor, in insertion order (nearby points
      * land near each other inside a bucket), then shift back; the bucket
      * numbers move to count[] first, since id[] is overwritten */
@@ -1608,8 +1645,20 @@ static int dual_cell(builder *B, const double *g, const cvt_idx *ring, size_t m,
  * it, and a ring vertex is inside the square of no fan triangle but its
  * own two, where on_chain has put it on the boundary; so inside_all's ring
  * test passes and the certificate would cut nothing.  A square that holds
- * other generators is TRI_NEAR (flip_cell reads it). */
-static unsigned tri_square(builder *B, cvt_idx t)
+ * other generators is TRI_NEAR (flip_cell reads it).
+ *
+ * A triangle certify makes TRI_GOOD without this scan stands on less: its
+ * exact closed square holds no generator but its three (and its centre in
+ * tc is that square's, rounded).  The same argument made exactly says the
+ * cell is the exact dual polygon: every generator off the ring lies
+ * outside every closed exact square of the fan, so by inside_all's
+ * covering it is strictly farther than x_i from every point of the
+ * polygon's boundary, and a ring vertex lies outside the closed squares
+ * of the fan triangles it is no vertex of.  The polygon made is that one
+ * up to the roundings of its vertices; the ring test and the certificate,
+ * run on it, could cut at most slivers of that size off it (generators
+ * within tol of a square), which the output's tolerance holds either way. */
+static inline __attribute__((always_inline)) unsigned tri_square(builder *B, cvt_idx t)
 {
     const double *xy = B->dt->xy;
     const cvt_idx *v = B->dt->tri_v + 3 * (size_t)t;
@@ -1664,6 +1713,236 @@ static unsigned tri_square(builder *B, cvt_idx t)
     B->tc[2 * (size_t)t] = cx, B->tc[2 * (size_t)t + 1] = cy;
     B->tstate[t] = (unsigned char)st;
     return st;
+}
+
+/* tri_square out of line, for the few triangles the certificate leaves
+ * (the scanning loop of build_in_order has it inline) */
+static __attribute__((noinline)) unsigned tri_scan(builder *B, cvt_idx t) { return tri_square(B, t); }
+
+/* A difference table of (nx + 1) x (ny + 1) words made, in place, into
+ * the coverage of each of the nx x ny cells (2D prefix sums). */
+static void coverage(int32_t *D, size_t nx, size_t ny)
+{
+    const size_t w = nx + 1;
+    for (size_t y = 0; y < ny; y++) {
+        int32_t *row = D + y * w;
+        for (size_t x = 1; x < nx; x++) row[x] += row[x - 1];
+        if (y)
+            for (size_t x = 0; x < nx; x++) row[x] += row[x - w];
+    }
+}
+
+/* The failing edge from p to q: the buckets its bounding box meets (the
+ * ranges bucket_x and bucket_y give) and the coarse cells that hold them
+ * are added to the difference tables. */
+static inline void mark_failing(builder *B, const double *p, const double *q)
+{
+    const grid *gr = &B->gr;
+    const int px = p[0] < q[0], py = p[1] < q[1];
+    size_t x0 = bucket_x(gr, px ? p[0] : q[0]), x1 = bucket_x(gr, px ? q[0] : p[0]);
+    size_t y0 = bucket_y(gr, py ? p[1] : q[1]), y1 = bucket_y(gr, py ? q[1] : p[1]);
+    size_t w = gr->nx + 1;
+    int32_t *D = B->gdiff;
+    D[y0 * w + x0]++, D[y0 * w + x1 + 1]--;
+    D[(y1 + 1) * w + x0]--, D[(y1 + 1) * w + x1 + 1]++;
+    x0 >>= CERT_SHIFT, x1 >>= CERT_SHIFT, y0 >>= CERT_SHIFT, y1 >>= CERT_SHIFT;
+    w = B->cnx + 1, D = B->fdiff;
+    D[y0 * w + x0]++, D[y0 * w + x1 + 1]--;
+    D[(y1 + 1) * w + x0]--, D[(y1 + 1) * w + x1 + 1]++;
+    B->nfail++;
+}
+
+/* Every triangle's state and centre (tstate, tc) by a local certificate,
+ * with scans (tri_square) only near the edges it fails on; 0 when it gives
+ * up (ties everywhere), and the caller scans every triangle.
+ *
+ * Lemma.  Let every finite triangle t of a triangulation of the points
+ * have a closed axis-parallel square S(t) with its three vertices on the
+ * boundary, and call an interior edge ab, between t = (a, b, c) and t' =
+ * (b, a, c') (both counter-clockwise), passing when c' lies outside S(t)
+ * and c outside S(t'), both closed.  If S(t0) holds a vertex p other than
+ * t0's three, a failing edge meets S(t0).
+ *
+ * Proof.  Nesting: for a passing edge, S(t) n H' lies in S(t'), H' the
+ * open side of the line L = ab that holds c'.  If L supports S(t), that is
+ * empty (c lies in S(t) off L).  Otherwise L meets the boundary of S(t) in
+ * a and b only, which cut it into an arc A in H' and one in H (holding
+ * c), and S(t) n H' lies in the convex hull of A's closure, so it is
+ * enough that A lies in S(t').  The boundaries of two axis-parallel
+ * squares meet in at most two connected pieces (they are homothets of one
+ * convex set).  If a and b are in one piece, it holds a whole arc of the
+ * boundary of S(t) from a to b: A (in S(t'), done) or the other one,
+ * which would put c on the boundary of S(t').  If they are in two, the
+ * rest of the boundary of S(t) is two open arcs, each inside or outside
+ * S(t') throughout; the one holding c is outside, so if A had a point
+ * outside S(t'), both would lie in that one arc, which would then cross L
+ * elsewhere than at a or b.
+ * Walk: take q inside t0 with the segment qp through no vertex but p.  It
+ * crosses edges e_0, .., e_{k-1} from t0 to t_k, a triangle with vertex p,
+ * each at an inner point, with p on the far side of each, and e_{k-1} is
+ * the edge of t_k opposite p.  If all of them passed, p in S(t_i) would
+ * give p in S(t_{i+1}) by nesting, and p, the apex of t_k across e_{k-1},
+ * would lie in S(t_{k-1}), which that edge's test denies.  So one fails,
+ * and it meets the segment, which lies in S(t0).  The squares need not be
+ * unique or the smallest: ties are allowed everywhere.  (An exhaustive
+ * check over squares with integer corners in [-1, 6]^2, sides 1 to 6, and
+ * all points at integer coordinates on them found no exception to the
+ * nesting step.)
+ *
+ * Here S(t) is the exact square of a triple whose smallest square is
+ * unique (the in-square test's region with a grown side, cvt_pred.h; so
+ * fl(W) != fl(H) and the middle point of the long axis is on a side line),
+ * and tc is its centre, from the exact sides rounded; the tests are the
+ * exact in-square test (its filter, then cvt_insquare_strict).  Every
+ * other triangle is scanned now (tri_square) and its interior edges fail;
+ * a hull edge is never crossed.  A certified triangle is TRI_GOOD when its
+ * square's coarse cells meet no failing edge's box: then its exact closed
+ * square holds no generator but its three.  On an L-inf Delaunay
+ * triangulation of points in general position only a few edges near the
+ * hull fail (triples there often have no circumsquare), so nearly every
+ * triangle is TRI_GOOD without a scan. */
+static int certify(builder *B)
+{
+    const cvt_dt *dt = B->dt;
+    const double *xy = dt->xy;
+    const cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
+    const size_t nt = dt->n_tri;
+    const size_t w = B->cnx + 1, nct = w * (B->cny + 1);
+    memset(B->fdiff, 0, nct * sizeof *B->fdiff);
+    memset(B->gdiff, 0, (B->gr.nx + 1) * (B->gr.ny + 1) * sizeof *B->gdiff);
+    B->nfail = 0;
+    static const double far[2] = {INFINITY, INFINITY};
+    enum { TRI_AHEAD = 8 };
+    /* ties everywhere (points on lines, on a lattice) fail most edges:
+     * past this many marks the certificate gives up */
+    const size_t give_up = nt / 4 + 64;
+    for (size_t t = 0; t < nt; t++) {
+        if (t + TRI_AHEAD < nt) {
+            const cvt_idx *v = tv + 3 * (t + TRI_AHEAD);
+            for (int k = 0; k < 3; k++) __builtin_prefetch(xy + 2 * (size_t)v[k]);
+        }
+        if (B->nfail > give_up) return 0;
+        const cvt_idx *v = tv + 3 * t;
+        const double *p0 = xy + 2 * (size_t)v[0], *p1 = xy + 2 * (size_t)v[1];
+        const double *p2 = xy + 2 * (size_t)v[2];
+        cvt_insquare_tri q;
+        cvt_insquare_prepare(p0, p1, p2, &q);
+        const double W = q.hi[0] - q.lo[0], H = q.hi[1] - q.lo[1];
+        const int grown = (q.ext_lo[0] != W) | (q.ext_hi[0] != W) | (q.ext_lo[1] != H) |
+                          (q.ext_hi[1] != H);
+        if (!grown || !(0.5 * (W > H ? W : H) <= B->rmax)) {
+            tri_scan(B, (cvt_idx)t);
+            for (int k = 0; k < 3; k++)
+                if (ta[3 * t + (size_t)k] < nt)
+                    mark_failing(B, xy + 2 * (size_t)v[NXT(k)], xy + 2 * (size_t)v[NXT(NXT(k))]);
+            continue;
+        }
+        /* the square's sides hi - ext_lo and lo + ext_hi, relative to p0 */
+        B->tc[2 * t] = 0.5 * (((q.hi[0] - p0[0]) - q.ext_lo[0]) + ((q.lo[0] - p0[0]) + q.ext_hi[0]));
+        B->tc[2 * t + 1] =
+            0.5 * (((q.hi[1] - p0[1]) - q.ext_lo[1]) + ((q.lo[1] - p0[1]) + q.ext_hi[1]));
+        {
+            /* the coarse cell of p0, kept for the second pass (ckey): the
+             * square lies within its side L of p0, which is on it, so
+             * within the 3 x 3 cells about p0's when L (plus 2 tol) is at
+             * most a cell's side; else the buckets are looked at there */
+            const double L = W > H ? W : H;
+            B->ckey[t] = L + 2 * B->tol <= B->cside ? B->vcell[v[0]] : UINT32_MAX;
+        }
+        B->tstate[t] = TRI_CERT;
+        /* the apexes across the three edges: the vertex of u = ta[3t + k]
+         * that is neither v[k + 1] nor v[k + 2], whose xor is that of v
+         * and v[k]; a ghost's (the infinite vertex's) is a far point */
+        const cvt_idx vx3 = v[0] ^ v[1] ^ v[2];
+        const double *pd[3];
+        for (int k = 0; k < 3; k++) {
+            const cvt_idx u = ta[3 * t + (size_t)k];
+            const cvt_idx *f = tv + 3 * (size_t)u;
+            const cvt_idx d = f[0] ^ f[1] ^ f[2] ^ vx3 ^ v[k];
+            pd[k] = u < nt ? xy + 2 * (size_t)d : far;
+        }
+        /* strictly outside the square, all three at once (the filter's
+         * "out" test, lane by lane); else one by one, exactly */
+        const v4d X = {pd[0][0], pd[1][0], pd[2][0], pd[2][0]};
+        const v4d Y = {pd[0][1], pd[1][1], pd[2][1], pd[2][1]};
+        const v4l out = ((q.hi[0] - X) > q.ext_lo[0]) | ((X - q.lo[0]) > q.ext_hi[0]) |
+                        ((q.hi[1] - Y) > q.ext_lo[1]) | ((Y - q.lo[1]) > q.ext_hi[1]);
+        if (out[0] & out[1] & out[2]) continue;
+        for (int k = 0; k < 3; k++) {
+            if (out[k]) continue;
+            int sg = cvt_insquare_filter_tri(&q, pd[k]);
+            if (sg == 0) sg = cvt_insquare_strict(p0, p1, p2, pd[k]);
+            if (sg >= 0) mark_failing(B, xy + 2 * (size_t)v[NXT(k)], xy + 2 * (size_t)v[NXT(NXT(k))]);
+        }
+    }
+    /* the coverage of each coarse cell (coverage), then the cells within
+     * one of a covered one (in P); the covered buckets' prefix sums */
+    int32_t *D = B->fdiff;
+    uint32_t *P = B->fsum;
+    const size_t cnx = B->cnx, cny = B->cny;
+    if (B->nfail) {
+        coverage(D, cnx, cny);
+        const size_t nx = B->gr.nx, ny = B->gr.ny, wf = nx + 1;
+        const int32_t *G = B->gdiff;
+        coverage(B->gdiff, nx, ny);
+        uint32_t *S = B->gsum;
+        memset(S, 0, wf * sizeof *S);
+        for (size_t y = 0; y < ny; y++) {
+            uint32_t *pr = S + (y + 1) * wf, *up = S + y * wf;
+            const int32_t *row = G + y * wf;
+            uint32_t run = 0;
+            pr[0] = 0;
+            for (size_t x = 0; x < nx; x++) {
+                run += row[x] > 0;
+                pr[x + 1] = up[x + 1] + run;
+            }
+        }
+        for (size_t y = 0; y < cny; y++) {
+            const int32_t *row = D + y * w;
+            for (size_t x = 0; x < cnx; x++)
+                P[y * cnx + x] = (row[x] > 0) | (x > 0 && row[x - 1] > 0) | (x + 1 < cnx && row[x + 1] > 0);
+        }
+        /* then across rows, one row of the horizontal pass kept aside in
+         * D's (no longer needed) first row */
+        uint32_t *prev = (uint32_t *)(void *)D;
+        memset(prev, 0, cnx * sizeof *prev);
+        for (size_t y = 0; y < cny; y++) {
+            uint32_t *row = P + y * cnx;
+            const uint32_t *next = y + 1 < cny ? row + cnx : NULL;
+            for (size_t x = 0; x < cnx; x++) {
+                uint32_t own = row[x];
+                row[x] = own | prev[x] | (next ? next[x] : 0);
+                prev[x] = own;
+            }
+        }
+    }
+    /* the certified triangles' states: the coarse cells first, then, near
+     * a failing edge, the buckets of a box about the square (its centre
+     * and reach from vertex 0, which lies on it, plus 2 tol) */
+    const grid *gr = &B->gr;
+    const size_t wf = gr->nx + 1;
+    for (size_t t = 0; t < nt; t++) {
+        if (B->tstate[t] != TRI_CERT) continue;
+        const uint32_t k = B->ckey[t];
+        if (B->nfail && (k == UINT32_MAX || P[k])) {
+            const double *o = xy + 2 * (size_t)tv[3 * t];
+            const double cx = o[0] + B->tc[2 * t], cy = o[1] + B->tc[2 * t + 1];
+            const double m = linf(B->tc[2 * t], B->tc[2 * t + 1]) + 2 * B->tol;
+            const v4d side = {cx - m, cx + m, cy - m, cy + m}, top = B->gtop, zero = {0, 0, 0, 0};
+            v4d fb = (side - B->gorg) * B->gin;
+            fb = vsel(fb <= zero, zero, vsel(fb >= top, top, fb));
+            const v4l b = __builtin_convertvector(fb, v4l);
+            const size_t x0 = (size_t)b[0], x1 = (size_t)b[1] + 1, y0 = (size_t)b[2], y1 = (size_t)b[3] + 1;
+            const uint32_t *S = B->gsum;
+            if (S[y1 * wf + x1] - S[y0 * wf + x1] - S[y1 * wf + x0] + S[y0 * wf + x0]) {
+                tri_scan(B, (cvt_idx)t);
+                continue;
+            }
+        }
+        B->tstate[t] = TRI_GOOD;
+        if (B->cert_out) B->cert_out[t] = 1;
+    }
+    return 1;
 }
 
 /* A fan walked ahead of its cell: the ring and the triangles of a closed
@@ -1801,12 +2080,6 @@ static cvt_status dual_fast(builder *B, const double *g, const fan *F, poly *a, 
         rx[e] = p[0] - g[0], ry[e] = p[1] - g[1];
     }
     rx[m] = rx[0], ry[m] = ry[0];
-    /* the states (made for every triangle before the cells): any TRI_BAD
-     * sends the cell the general way */
-    unsigned st = 0;
-    for (size_t e = 0; e < m; e++) st |= B->tstate[tri[e]];
-    if (st & TRI_BAD) return CVT_OK;
-    int near = (st & TRI_NEAR) != 0;
     /* vertex 0 of tri[e] is at ox[F->org[e]]: 0 (x_i), rx[e] or rx[e + 1];
      * the choice indexes the array (a coin toss for the predictor) */
     ox[0] = oy[0] = 0.0;
@@ -1815,6 +2088,12 @@ static cvt_status dual_fast(builder *B, const double *g, const fan *F, poly *a, 
         cx[e + 1] = ox[o] + B->tc[2 * (size_t)tri[e]];
         cy[e + 1] = oy[o] + B->tc[2 * (size_t)tri[e] + 1];
     }
+    /* the states (made for every triangle before the cells): any TRI_BAD
+     * sends the cell the general way */
+    unsigned st = 0;
+    for (size_t e = 0; e < m; e++) st |= B->tstate[tri[e]];
+    if (st & TRI_BAD) return CVT_OK;
+    int near = (st & TRI_NEAR) != 0;
     pad_dual(rx, ry, cx, cy, m);
     /* with a TRI_NEAR triangle the general way makes the cell, unless an
      * edge walks backwards (flip_cell) */
@@ -1911,7 +2190,8 @@ static void walk_fans(const builder *B, const cvt_idx *ids, size_t k, fan *restr
  *    cut by the ring, and a farther generator takes a part of it exactly
  *    when it lies in one of the fan triangles' circumsquares (inside_all:
  *    those squares cover the squares of the boundary's points), that is
- *    when the fan is not L-inf Delaunay.  Nothing local rules that out,
+ *    when the fan is not L-inf Delaunay.  Here nothing has ruled that
+ *    out (the fast path takes the cells certify or tri_square cleared),
  *    and the triangulation does not promise it on every input, so the
  *    scan stays; near_edges keeps its cost to the points it finds.
  *
@@ -2081,38 +2361,64 @@ static int numbered_along_curve(const double *xy, size_t n)
 
 /* The cells of dt's generators in their own order, which is taken to be
  * local (neighbours near in memory), each cell written where it belongs. */
+/* The builder of dt's cells in dom: constants, the grid and the marks. */
+static cvt_status builder_init(builder *B, const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
+{
+    double w = dom->xmax - dom->xmin, h = dom->ymax - dom->ymin;
+    memset(B, 0, sizeof *B);
+    B->dt = dt, B->dom = dom, B->c = c, B->tol = 64.0 * DBL_EPSILON * (w > h ? w : h);
+    if (dom->n_loops == 1 && dom->loop_start[1] == 4) {
+        B->box = 1;
+        for (size_t q = 0; q < 4; q++)
+            B->box &= (dom->x[q] == dom->xmin || dom->x[q] == dom->xmax) &&
+                      (dom->y[q] == dom->ymin || dom->y[q] == dom->ymax);
+    }
+    uint32_t *count;
+    CVT_TRY(build_grid(B, &count));
+    /* tol is 64 DBL_EPSILON times the domain's larger side */
+    B->rmax = 4.0 * (B->tol / (64.0 * DBL_EPSILON));
+    B->gorg = (v4d){B->gr.x0, B->gr.x0, B->gr.y0, B->gr.y0};
+    B->gin = (v4d){B->gr.ix, B->gr.ix, B->gr.iy, B->gr.iy};
+    B->gtop = (v4d){(double)(B->gr.nx - 1), (double)(B->gr.nx - 1), (double)(B->gr.ny - 1),
+                    (double)(B->gr.ny - 1)};
+    return CVT_OK;
+}
+
+cvt_status cvt_cells_linf_certified(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
+                                    unsigned char *good);
+cvt_status cvt_cells_linf_certified(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
+                                    unsigned char *good)
+{
+    builder B;
+    CVT_TRY(builder_init(&B, dt, dom, c));
+    memset(good, 0, dt->n_tri);
+    B.cert_out = good;
+    if (!certify(&B)) memset(good, 0, dt->n_tri);
+    return CVT_OK;
+}
+
 static cvt_status build_in_order(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
 {
     size_t n = dt->n_points;
-    double w = dom->xmax - dom->xmin, h = dom->ymax - dom->ymin;
     builder B;
-    memset(&B, 0, sizeof B);
-    B.dt = dt, B.dom = dom, B.c = c, B.tol = 64.0 * DBL_EPSILON * (w > h ? w : h);
-    if (dom->n_loops == 1 && dom->loop_start[1] == 4) {
-        B.box = 1;
-        for (size_t q = 0; q < 4; q++)
-            B.box &= (dom->x[q] == dom->xmin || dom->x[q] == dom->xmax) &&
-                     (dom->y[q] == dom->ymin || dom->y[q] == dom->ymax);
-    }
-    uint32_t *count;
-    CVT_TRY(build_grid(&B, &count));
-    /* tol is 64 DBL_EPSILON times the domain's larger side */
-    B.rmax = 4.0 * (B.tol / (64.0 * DBL_EPSILON));
-    B.gorg = (v4d){B.gr.x0, B.gr.x0, B.gr.y0, B.gr.y0};
-    B.gin = (v4d){B.gr.ix, B.gr.ix, B.gr.iy, B.gr.iy};
-    B.gtop = (v4d){(double)(B.gr.nx - 1), (double)(B.gr.nx - 1), (double)(B.gr.ny - 1),
-                   (double)(B.gr.ny - 1)};
+    CVT_TRY(builder_init(&B, dt, dom, c));
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, 16 * n + 64));
     /* every triangle's state and centre, in triangle order (the slots
-     * were filled in insertion order, so neighbours mostly are near) */
-    const size_t nt = dt->n_tri;
-    enum { TRI_AHEAD = 8 };
-    for (size_t t = 0; t < nt; t++) {
-        if (t + TRI_AHEAD < nt) {
-            const cvt_idx *v = dt->tri_v + 3 * (t + TRI_AHEAD);
-            for (int q = 0; q < 3; q++) __builtin_prefetch(dt->xy + 2 * (size_t)v[q]);
+     * were filled in insertion order, so neighbours mostly are near): by
+     * the certificate where the generators are irregular, as random points
+     * are (37% of the buckets empty), where the scans would cost more (more
+     * points a square, rows of varying length); by the scans where they
+     * are regular, as the Lloyd engine's soon are (few empty buckets) */
+    if (!(B.empty > CERT_EMPTY && certify(&B))) {
+        enum { TRI_AHEAD = 8 };
+        const size_t nt = dt->n_tri;
+        for (size_t t = 0; t < nt; t++) {
+            if (t + TRI_AHEAD < nt) {
+                const cvt_idx *v = dt->tri_v + 3 * (t + TRI_AHEAD);
+                for (int q = 0; q < 3; q++) __builtin_prefetch(dt->xy + 2 * (size_t)v[q]);
+            }
+            tri_square(&B, (cvt_idx)t);
         }
-        tri_square(&B, (cvt_idx)t);
     }
     size_t cur = 0, made = 0;
     fan F[BATCH];

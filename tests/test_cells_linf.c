@@ -33,6 +33,8 @@ int cvt_cells_linf_bisector(const double *a, const double *b, double *px, double
                             double *dir);
 int cvt_linf_circumsquare(const double *a, const double *b, const double *c,
                           double *cx, double *cy, double *half);
+cvt_status cvt_cells_linf_certified(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
+                                    unsigned char *good);
 
 static double linf(double dx, double dy)
 {
@@ -643,6 +645,266 @@ static void test_cells_any_triangulation(void)
     }
 }
 
+/* Flips the edge of t opposite its vertex k when the quadrilateral is
+ * strictly convex and both triangles are finite; 1 when flipped.  Keeps
+ * the adjacency symmetric and vert_tri right, so the result is a valid
+ * triangulation of the points, though no Delaunay one. */
+static int flip_edge(cvt_dt *dt, const double *xy, cvt_idx t, int k)
+{
+    const size_t nt = dt->n_tri;
+    cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
+    cvt_idx u = ta[3 * (size_t)t + (size_t)k];
+    if ((size_t)u >= nt) return 0;
+    cvt_idx c = tv[3 * (size_t)t + (size_t)k], a = tv[3 * (size_t)t + (size_t)(k + 1) % 3];
+    cvt_idx b = tv[3 * (size_t)t + (size_t)(k + 2) % 3];
+    int j = ta[3 * (size_t)u] == t ? 0 : ta[3 * (size_t)u + 1] == t ? 1 : 2;
+    cvt_idx d = tv[3 * (size_t)u + (size_t)j];
+    const double *pa = xy + 2 * (size_t)a, *pb = xy + 2 * (size_t)b;
+    const double *pc = xy + 2 * (size_t)c, *pd = xy + 2 * (size_t)d;
+    if (cvt_orient2d(pc, pa, pd, NULL) <= 0 || cvt_orient2d(pd, pb, pc, NULL) <= 0) return 0;
+    cvt_idx n_bc = ta[3 * (size_t)t + (size_t)(k + 1) % 3], n_ca = ta[3 * (size_t)t + (size_t)(k + 2) % 3];
+    cvt_idx n_ad = ta[3 * (size_t)u + (size_t)(j + 1) % 3], n_db = ta[3 * (size_t)u + (size_t)(j + 2) % 3];
+    /* t = (c, a, d), u = (d, b, c) */
+    tv[3 * (size_t)t] = c, tv[3 * (size_t)t + 1] = a, tv[3 * (size_t)t + 2] = d;
+    ta[3 * (size_t)t] = n_ad, ta[3 * (size_t)t + 1] = u, ta[3 * (size_t)t + 2] = n_ca;
+    tv[3 * (size_t)u] = d, tv[3 * (size_t)u + 1] = b, tv[3 * (size_t)u + 2] = c;
+    ta[3 * (size_t)u] = n_bc, ta[3 * (size_t)u + 1] = t, ta[3 * (size_t)u + 2] = n_db;
+    for (int q = 0; q < 3; q++) {
+        if (ta[3 * (size_t)n_ad + (size_t)q] == u) ta[3 * (size_t)n_ad + (size_t)q] = t;
+        if (ta[3 * (size_t)n_bc + (size_t)q] == t) ta[3 * (size_t)n_bc + (size_t)q] = u;
+    }
+    if (dt->vert_tri[a] == u) dt->vert_tri[a] = t;
+    if (dt->vert_tri[b] == t) dt->vert_tri[b] = u;
+    return 1;
+}
+
+/* The local certificate of the cells (cvt_cells_linf.c, certify): every
+ * triangle it marks good without a scan has an exact closed circumsquare
+ * that holds no generator but its three vertices.  Brute force over every
+ * point, with the exact in-square test (cvt_insquare_strict: 0 on the
+ * boundary counts as held) and an independent rounded test against the
+ * centre and half side of cvt_linf_circumsquare.  On L-inf and L2
+ * triangulations of every fixture, of integer points with ties
+ * everywhere, and of random points whose L2 triangulation was then
+ * scrambled by random flips (a valid triangulation, far from any
+ * Delaunay one), whose L-inf cells must also have the areas of those of
+ * the L-inf triangulation.  Not vacuous: on the L-inf triangulations of
+ * random points it certifies at least 90% of the triangles (half of them
+ * for 200 points, where the hull's share is larger). */
+static void test_certificate(void)
+{
+    fixture f[MAX_FIXTURES];
+    size_t nf = make_fixtures(f);
+    {
+        size_t n = 600;
+        f[nf].n = n, f[nf].xy = malloc(2 * n * sizeof(double));
+        cvt_rng r;
+        cvt_rng_seed(&r, 91);
+        for (size_t i = 0; i < 2 * n; i++) f[nf].xy[i] = (double)(cvt_rng_next(&r) % 40) * 0.025;
+        snprintf(f[nf].name, sizeof f[nf].name, "integer points 40x40, scaled");
+        nf++;
+    }
+    {
+        /* integer points, no two sharing a coordinate: unique squares,
+         * fourth points on them everywhere */
+        size_t n = 400;
+        f[nf].n = n, f[nf].xy = malloc(2 * n * sizeof(double));
+        size_t *perm = malloc(n * sizeof *perm);
+        cvt_rng r;
+        cvt_rng_seed(&r, 94);
+        for (size_t i = 0; i < n; i++) perm[i] = i;
+        for (size_t i = n - 1; i > 0; i--) {
+            size_t j = (size_t)(cvt_rng_next(&r) % (i + 1)), q = perm[i];
+            perm[i] = perm[j], perm[j] = q;
+        }
+        for (size_t i = 0; i < n; i++) f[nf].xy[2 * i] = (double)i, f[nf].xy[2 * i + 1] = (double)perm[i];
+        free(perm);
+        snprintf(f[nf].name, sizeof f[nf].name, "permutation points %zu", n);
+        nf++;
+    }
+    size_t flipped_set = nf;
+    {
+        size_t n = 1500;
+        f[nf].n = n, f[nf].xy = malloc(2 * n * sizeof(double));
+        cvt_rng r;
+        cvt_rng_seed(&r, 92);
+        for (size_t i = 0; i < 2 * n; i++) f[nf].xy[i] = cvt_rng_uniform(&r);
+        snprintf(f[nf].name, sizeof f[nf].name, "random %zu, flipped", n);
+        nf++;
+    }
+    for (size_t k = 0; k < nf; k++) {
+        const size_t n = f[k].n;
+        const double *xy = f[k].xy;
+        double x0 = xy[0], x1 = xy[0], y0 = xy[1], y1 = xy[1];
+        for (size_t i = 0; i < n; i++) {
+            x0 = fmin(x0, xy[2 * i]), x1 = fmax(x1, xy[2 * i]);
+            y0 = fmin(y0, xy[2 * i + 1]), y1 = fmax(y1, xy[2 * i + 1]);
+        }
+        double pad = 0.1 * fmax(x1 - x0, y1 - y0);
+        cvt_domain dom;
+        cvt_domain_init(&dom, NULL);
+        CHECK_OK(cvt_domain_box(&dom, x0 - pad, y0 - pad, x1 + pad, y1 + pad));
+        for (int norm = 0; norm < 2; norm++) {
+            if (k == flipped_set && norm == 1) continue;
+            cvt_dt dt;
+            cvt_cells c;
+            cvt_dt_init(&dt, norm ? CVT_NORM_LINF : CVT_NORM_L2, NULL);
+            cvt_cells_init(&c, NULL);
+            CHECK_OK(cvt_dt_build(&dt, xy, n));
+            size_t flips = 0;
+            if (k == flipped_set) {
+                cvt_rng r;
+                cvt_rng_seed(&r, 93);
+                for (size_t q = 0; q < 4 * n; q++)
+                    flips += (size_t)flip_edge(&dt, xy, (cvt_idx)(cvt_rng_next(&r) % dt.n_tri),
+                                               (int)(cvt_rng_next(&r) % 3));
+            }
+            unsigned char *good = malloc(dt.n_tri + 1);
+            CHECK_OK(cvt_cells_linf_certified(&dt, &dom, &c, good));
+            size_t certified = 0, bad = 0, bad_rounded = 0;
+            for (size_t t = 0; t < dt.n_tri; t++) {
+                if (!good[t]) continue;
+                certified++;
+                const cvt_idx *v = dt.tri_v + 3 * t;
+                const double *pa = xy + 2 * (size_t)v[0], *pb = xy + 2 * (size_t)v[1];
+                const double *pc = xy + 2 * (size_t)v[2];
+                double cx, cy, half;
+                int kind = cvt_linf_circumsquare(pa, pb, pc, &cx, &cy, &half);
+                CHECK_MSG(kind == 1, "%s: certified triangle %zu has no unique circumsquare",
+                          f[k].name, t);
+                for (size_t p = 0; p < n; p++) {
+                    if (dt.dup_of[p] != p || p == v[0] || p == v[1] || p == v[2]) continue;
+                    const double *pp = xy + 2 * p;
+                    if (cvt_insquare_strict(pa, pb, pc, pp) >= 0 && bad++ < 3)
+                        fprintf(stderr, "  %s (%s triangulation): certified triangle %zu "
+                                "holds point %zu\n", f[k].name, norm ? "L-inf" : "L2", t, p);
+                    if (kind == 1 && linf(pp[0] - cx, pp[1] - cy) < half * (1 - 1e-12))
+                        bad_rounded++;
+                }
+            }
+            CHECK_MSG(bad == 0 && bad_rounded == 0,
+                      "%s (%s triangulation%s): %zu certified squares hold a point (%zu by "
+                      "the rounded test)", f[k].name, norm ? "L-inf" : "L2",
+                      flips ? ", flipped" : "", bad, bad_rounded);
+            if (norm && strncmp(f[k].name, "random", 6) == 0 && n >= 200) {
+                /* the hull's triples (often without a circumsquare) fail
+                 * their edges, and cost the small sets more */
+                double want = n >= 1000 ? 0.9 : 0.5;
+                fprintf(stderr, "  %s: %zu of %zu triangles certified\n", f[k].name, certified,
+                        dt.n_tri);
+                CHECK_MSG(certified >= want * (double)dt.n_tri,
+                          "%s: only %zu of %zu triangles certified", f[k].name, certified,
+                          dt.n_tri);
+            }
+            if (k == flipped_set) {
+                /* the scrambled triangulation's cells against the L-inf one's */
+                CHECK_MSG(flips > n / 2, "%s: only %zu flips", f[k].name, flips);
+                cvt_dt dl;
+                cvt_cells cl;
+                cvt_dt_init(&dl, CVT_NORM_LINF, NULL);
+                cvt_cells_init(&cl, NULL);
+                CHECK_OK(cvt_dt_build(&dl, xy, n));
+                CHECK_OK(cvt_cells_build(&dl, &dom, &cl));
+                CHECK_OK(linf_cells_of(&dt, &dom, &c));
+                size_t differ = 0;
+                for (size_t i = 0; i < n; i++) {
+                    size_t a0 = cl.start[i], an = cl.start[i + 1] - a0;
+                    size_t b0 = c.start[i], bn = c.start[i + 1] - b0;
+                    double aa = an ? cvt_clip_area(cl.vx + a0, cl.vy + a0, an) : 0.0;
+                    double ab = bn ? cvt_clip_area(c.vx + b0, c.vy + b0, bn) : 0.0;
+                    differ += !(fabs(aa - ab) <= 1e-12 * dom.area);
+                }
+                CHECK_MSG(differ == 0, "%s: %zu cells differ from the L-inf triangulation's",
+                          f[k].name, differ);
+                cvt_cells_free(&cl);
+                cvt_dt_free(&dl);
+            }
+            free(good);
+            cvt_cells_free(&c);
+            cvt_dt_free(&dt);
+        }
+        cvt_domain_free(&dom);
+        free(f[k].xy);
+    }
+}
+
+/* The certificate next to one bad edge: an L-inf triangulation with one
+ * random edge flipped (when its quadrilateral is convex), which usually
+ * leaves the two new triangles' squares holding a point and every other
+ * edge passing.  Each time, no triangle the certificate marks good holds a
+ * point (brute force, exact), while the triangles holding one are there
+ * to be missed (counted).  Random points, and integer points with no
+ * shared coordinate (fourth points on the squares everywhere). */
+static void test_certificate_one_flip(void)
+{
+    for (int set = 0; set < 2; set++) {
+        const size_t n = 300;
+        double *xy = malloc(2 * n * sizeof *xy);
+        cvt_rng r;
+        cvt_rng_seed(&r, 95 + (uint64_t)set);
+        if (set == 0) {
+            for (size_t i = 0; i < 2 * n; i++) xy[i] = cvt_rng_uniform(&r);
+        } else {
+            size_t *perm = malloc(n * sizeof *perm);
+            for (size_t i = 0; i < n; i++) perm[i] = i;
+            for (size_t i = n - 1; i > 0; i--) {
+                size_t j = (size_t)(cvt_rng_next(&r) % (i + 1)), q = perm[i];
+                perm[i] = perm[j], perm[j] = q;
+            }
+            for (size_t i = 0; i < n; i++) xy[2 * i] = (double)i, xy[2 * i + 1] = (double)perm[i];
+            free(perm);
+        }
+        const char *name = set ? "permutation points 300" : "random 300";
+        double hi = set ? (double)n : 1.0;
+        cvt_domain dom;
+        cvt_domain_init(&dom, NULL);
+        CHECK_OK(cvt_domain_box(&dom, -0.1 * hi, -0.1 * hi, 1.1 * hi, 1.1 * hi));
+        cvt_dt dt;
+        cvt_cells c;
+        cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
+        cvt_cells_init(&c, NULL);
+        CHECK_OK(cvt_dt_build(&dt, xy, n));
+        unsigned char *good = malloc(dt.n_tri + 1);
+        size_t trials = 0, holding = 0, bad = 0, certified = 0;
+        for (size_t q = 0; q < 600 && trials < 120; q++) {
+            cvt_idx t = (cvt_idx)(cvt_rng_next(&r) % dt.n_tri);
+            if (!flip_edge(&dt, xy, t, (int)(cvt_rng_next(&r) % 3))) continue;
+            trials++;
+            CHECK_OK(cvt_cells_linf_certified(&dt, &dom, &c, good));
+            for (size_t u = 0; u < dt.n_tri; u++) {
+                const cvt_idx *v = dt.tri_v + 3 * u;
+                const double *pa = xy + 2 * (size_t)v[0], *pb = xy + 2 * (size_t)v[1];
+                const double *pc = xy + 2 * (size_t)v[2];
+                double cx, cy, half;
+                if (cvt_linf_circumsquare(pa, pb, pc, &cx, &cy, &half) != 1) continue;
+                int holds = 0;
+                for (size_t p = 0; p < n && !holds; p++)
+                    holds = p != v[0] && p != v[1] && p != v[2] &&
+                            cvt_insquare_strict(pa, pb, pc, xy + 2 * p) >= 0;
+                holding += (size_t)holds;
+                certified += good[u];
+                if (holds && good[u] && bad++ < 3)
+                    fprintf(stderr, "  %s, flip %zu: certified triangle %zu holds a point\n",
+                            name, trials, u);
+            }
+            /* the edge back (the new diagonal is t's edge opposite its
+             * vertex 1) */
+            CHECK(flip_edge(&dt, xy, t, 1));
+        }
+        fprintf(stderr, "  %s: %zu flips, %zu triangles holding a point, %zu certified\n",
+                name, trials, holding, certified);
+        CHECK_MSG(trials >= 100 && holding >= trials && certified >= 50 * trials,
+                  "%s: the trials do not test much (%zu flips, %zu holding, %zu certified)",
+                  name, trials, holding, certified);
+        CHECK_MSG(bad == 0, "%s: %zu certified triangles hold a point", name, bad);
+        free(good);
+        cvt_cells_free(&c);
+        cvt_dt_free(&dt);
+        cvt_domain_free(&dom);
+        free(xy);
+    }
+}
+
 int main(void)
 {
     RUN(test_bisector);
@@ -651,5 +913,7 @@ int main(void)
     RUN(test_dt_empty_square);
     RUN(test_dt_rebuild_empty_square);
     RUN(test_cells_any_triangulation);
+    RUN(test_certificate);
+    RUN(test_certificate_one_flip);
     return harness_summary("test_cells_linf");
 }
