@@ -1785,9 +1785,9 @@ static inline void mark_failing(builder *B, const double *p, const double *q)
  * would lie in S(t_{k-1}), which that edge's test denies.  So one fails,
  * and it meets the segment, which lies in S(t0).  The squares need not be
  * unique or the smallest: ties are allowed everywhere.  (An exhaustive
- * check over squares with integer corners in [-1, 6]^2, sides 1 to 6, and
- * all points at integer coordinates on them found no exception to the
- * nesting step.)
+ * check over all pairs of squares of sides 1 to 6 with integer low
+ * corners in [-1, 6]^2, and all points of integer coordinates on their
+ * boundaries, found no exception to the nesting step.)
  *
  * Here S(t) is the exact square of a triple whose smallest square is
  * unique (the in-square test's region with a grown side, cvt_pred.h; so
