@@ -899,8 +899,10 @@ enum { CERT_SHIFT = 3 };
  * come from the certificate rather than a scan each (build_in_order). */
 #define CERT_EMPTY 0.2
 
-/* Grid bucket counts above this send the certificate to the flood. */
-enum { GRID_MAX_SCAN = 96 };
+/* Grid bucket counts above this send the certificate to the flood, when
+ * they are also above GRID_CROWDED points a bucket the box spans (a
+ * cluster); else its buckets are scanned one point after the other. */
+enum { GRID_MAX_SCAN = 96, GRID_CROWDED = 8 };
 
 /* Lays the grid and the marks out in c->cc: 2n doubles of coordinates,
  * then 32-bit words: bucket starts, ids, cell sizes (*count), vertex and
@@ -2279,8 +2281,23 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur, const 
     size_t scan = 0;
     for (size_t y = by0; y <= by1; y++)
         scan += gr->start[y * gr->nx + bx1 + 1] - gr->start[y * gr->nx + bx0];
-    if (scan > GRID_MAX_SCAN) {
+    if (scan > GRID_MAX_SCAN && scan > GRID_CROWDED * (bx1 - bx0 + 1) * (by1 - by0 + 1)) {
+        /* a cluster: the box's buckets hold many more points than the box */
         CVT_TRY(flood(B, i, s, seed, m, &a, &b, &o, box));
+    } else if (scan > GRID_MAX_SCAN) {
+        /* a large box (points along lines with wide gaps, whose cells are
+         * long strips): its buckets, one point after the other */
+        for (size_t y = by0; y <= by1 && a.n; y++) {
+            size_t q1 = gr->start[y * gr->nx + bx1 + 1];
+            for (size_t q = gr->start[y * gr->nx + bx0]; q < q1 && a.n; q++) {
+                double dx = gr->xy[2 * q] - gx, dy = gr->xy[2 * q + 1] - gy;
+                if (dx < box[0] || dx > box[1] || dy < box[2] || dy > box[3]) continue;
+                cvt_idx j = gr->id[q];
+                if (in_list(c->fan, m, j)) continue;
+                CVT_TRY(cut_by(B, &a, &b, g, gr->xy + 2 * q, &o, &cut));
+                if (cut) octagon_of(&a, &o), danger_box(&o, 4 * tol, box);
+            }
+        }
     } else {
         /* the points in the box first, without branches (about half the
          * scanned ones are, a coin toss for the predictor), then those

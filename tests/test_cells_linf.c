@@ -645,6 +645,79 @@ static void test_cells_any_triangulation(void)
     }
 }
 
+/* Points on ten vertical lines with wide gaps between: each cell is a
+ * long strip, and the points of the next lines within its reach tie with
+ * its generator in L-inf (the L2 rule settles them), so the certificate
+ * searches large boxes (scanned point by point, not flooded).  The cells
+ * of the L-inf and of the L2 triangulation have the same areas (1e-12 of
+ * the domain's), which add up to the domain's (compensated sum), and a
+ * sample lies in the cell of its nearest generator by the distance the
+ * diagram uses, L-inf then L2 (samples tied in both to 1e-12 left out). */
+static void test_cells_lines(void)
+{
+    const size_t n = 3000;
+    double *xy = malloc(2 * n * sizeof *xy);
+    cvt_rng r;
+    cvt_rng_seed(&r, 78);
+    for (size_t i = 0; i < n; i++) {
+        xy[2 * i] = 0.05 + 0.1 * (double)(cvt_rng_next(&r) % 10);
+        xy[2 * i + 1] = cvt_rng_uniform(&r);
+    }
+    cvt_domain dom;
+    cvt_domain_init(&dom, NULL);
+    CHECK_OK(cvt_domain_box(&dom, 0, 0, 1, 1));
+    cvt_dt dl, d2;
+    cvt_cells cl, c2;
+    cvt_dt_init(&dl, CVT_NORM_LINF, NULL);
+    cvt_dt_init(&d2, CVT_NORM_L2, NULL);
+    cvt_cells_init(&cl, NULL);
+    cvt_cells_init(&c2, NULL);
+    CHECK_OK(cvt_dt_build(&dl, xy, n));
+    CHECK_OK(cvt_dt_build(&d2, xy, n));
+    CHECK_OK(cvt_cells_build(&dl, &dom, &cl));
+    CHECK_OK(linf_cells_of(&d2, &dom, &c2));
+    double sum = 0, comp = 0;
+    size_t differ = 0;
+    for (size_t i = 0; i < n; i++) {
+        size_t a0 = cl.start[i], an = cl.start[i + 1] - a0;
+        size_t b0 = c2.start[i], bn = c2.start[i + 1] - b0;
+        double aa = an ? cvt_clip_area(cl.vx + a0, cl.vy + a0, an) : 0.0;
+        double ab = bn ? cvt_clip_area(c2.vx + b0, c2.vy + b0, bn) : 0.0;
+        differ += !(fabs(aa - ab) <= 1e-12);
+        double y = aa - comp, t = sum + y;
+        comp = (t - sum) - y, sum = t;
+    }
+    CHECK_MSG(differ == 0, "%zu cells differ between the two triangulations", differ);
+    CHECK_MSG(fabs(sum - 1.0) <= 1e-12, "the cells' areas add up to %.17g", sum);
+    size_t wrong = 0, checked = 0;
+    for (size_t q = 0; q < 20000; q++) {
+        double px = cvt_rng_uniform(&r), py = cvt_rng_uniform(&r);
+        size_t best = 0;
+        double b1 = INFINITY, b2 = INFINITY, s1 = INFINITY, s2 = INFINITY;
+        for (size_t i = 0; i < n; i++) {
+            if (dl.dup_of[i] != i) continue;
+            double dx = px - xy[2 * i], dy = py - xy[2 * i + 1];
+            double d1 = linf(dx, dy), dd = dx * dx + dy * dy;
+            if (d1 < b1 || (d1 == b1 && dd < b2)) s1 = b1, s2 = b2, b1 = d1, b2 = dd, best = i;
+            else if (d1 < s1 || (d1 == s1 && dd < s2)) s1 = d1, s2 = dd;
+        }
+        if (s1 - b1 <= 1e-12 && s2 - b2 <= 1e-12) continue;
+        checked++;
+        size_t a0 = cl.start[best], an = cl.start[best + 1] - a0;
+        if (!in_cell(cl.vx + a0, cl.vy + a0, an, px, py) && wrong++ < 3)
+            fprintf(stderr, "  (%.17g, %.17g) is nearest to %zu but not in its cell\n", px, py,
+                    best);
+    }
+    CHECK_MSG(wrong == 0 && checked > 19000, "%zu of %zu samples outside their nearest "
+              "generator's cell", wrong, checked);
+    cvt_cells_free(&cl);
+    cvt_cells_free(&c2);
+    cvt_dt_free(&dl);
+    cvt_dt_free(&d2);
+    cvt_domain_free(&dom);
+    free(xy);
+}
+
 /* Flips the edge of t opposite its vertex k when the quadrilateral is
  * strictly convex and both triangles are finite; 1 when flipped.  Keeps
  * the adjacency symmetric and vert_tri right, so the result is a valid
@@ -913,6 +986,7 @@ int main(void)
     RUN(test_dt_empty_square);
     RUN(test_dt_rebuild_empty_square);
     RUN(test_cells_any_triangulation);
+    RUN(test_cells_lines);
     RUN(test_certificate);
     RUN(test_certificate_one_flip);
     return harness_summary("test_cells_linf");
