@@ -35,6 +35,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define NXT(i) ((i) == 2 ? 0 : (i) + 1)
@@ -549,6 +550,12 @@ static size_t cavity_boundary(cvt_dt *dt, const cvt_idx *cav, size_t k,
     return m;
 }
 
+/* While shrink_cavity runs, bit 31 of a boundary edge's oe says that p was
+ * found to see the edge from inside (it stays so: the edge and p do not
+ * change); the edges that go and come (drop_from_boundary) move with their
+ * flag or come without one. */
+#define BND_SEEN 0x80000000u
+
 /* L-inf only: triangle t has just left the cavity (its mark cleared); the
  * boundary bnd[0..*m) loses t's edges to triangles outside and gains the
  * edges of the cavity triangles next to t, seen from their side.  There is
@@ -569,7 +576,8 @@ static void drop_from_boundary(cvt_dt *dt, cvt_idx t, bedge *bnd, size_t *m)
             continue;
         }
         for (size_t e = 0; e < *m; e++) {
-            if (bnd[e].outer == nb && dt->tri_adj[3 * (size_t)nb + bnd[e].oe] == t) {
+            if (bnd[e].outer == nb &&
+                dt->tri_adj[3 * (size_t)nb + (bnd[e].oe & ~BND_SEEN)] == t) {
                 bnd[e] = bnd[--*m];
                 break;
             }
@@ -640,6 +648,12 @@ static size_t shrink_cavity(cvt_dt *dt, cvt_idx ip, cvt_idx *cav, size_t k,
     }
     int all_seen = 0; /* p sees every finite edge of bnd */
     int ghost_edge = 0; /* and some edge of bnd is not finite */
+    /* Each pass looks at the edges from the first, and the first hidden
+     * one takes its cavity triangle out; an edge seen from inside carries
+     * BND_SEEN, so that a later pass does not test it again (with points
+     * on lines, cavities are shrunk about 8 times a point, and testing
+     * every edge at every pass was a third of the insertion).  The
+     * passes are the same as without the flag. */
     for (;;) {
         int removed = 0, hidden = 0;
         ghost_edge = 0;
@@ -672,6 +686,7 @@ static size_t shrink_cavity(cvt_dt *dt, cvt_idx ip, cvt_idx *cav, size_t k,
         }
         dt->stats.cavity_shrinks++;
     }
+    for (size_t e = 0; e < *m; e++) bnd[e].oe &= ~BND_SEEN;
     /* A disk with every vertex on the boundary has k + 2 boundary edges and
      * each boundary vertex starts exactly one of them.  When p sees every
      * edge (all finite) the second part holds by itself: the boundary is a
@@ -1208,7 +1223,7 @@ static cvt_status validate(const double *xy, size_t n, double box[4])
     return CVT_OK;
 }
 
-static cvt_status linf_flips(cvt_dt *dt);
+static cvt_status linf_flips(cvt_dt *dt, int fresh);
 
 /* Back from insertion numbering to the caller's: vertex ids in the
  * triangles, the duplicate map, and one triangle per vertex. */
@@ -1281,8 +1296,9 @@ static cvt_status close_gap(cvt_dt *dt)
     return CVT_OK;
 }
 
-/* Inserts every point in dt->order (already set). */
-static cvt_status insert_all(cvt_dt *dt)
+/* Inserts every point in dt->order (already set).  fresh: a build, not a
+ * rebuild (see linf_coords). */
+static cvt_status insert_all(cvt_dt *dt, int fresh)
 {
     size_t n = dt->n_points;
     double t0 = cvt_now();
@@ -1330,7 +1346,7 @@ static cvt_status insert_all(cvt_dt *dt)
     compact(dt, 0);
     /* on the insertion copy, whose Hilbert order keeps a triangle's points
      * close in memory (the caller's order need not) */
-    if (dt->norm == CVT_NORM_LINF) CVT_TRY(linf_flips(dt));
+    if (dt->norm == CVT_NORM_LINF) CVT_TRY(linf_flips(dt, fresh));
     to_caller_ids(dt);
     /* from now on ipts holds the positions this triangulation is valid for:
      * a rebuild takes vertices out at those positions */
@@ -1366,7 +1382,7 @@ cvt_status cvt_dt_build(cvt_dt *dt, const double *xy, size_t n)
     double t0 = cvt_now();
     hilbert_sort(dt, n, box[0], box[1], box[2], box[3]);
     dt->stats.t_sort = cvt_now() - t0;
-    return insert_all(dt);
+    return insert_all(dt, 1);
 }
 
 /* ------------------------------------------------------------------ */
@@ -1539,6 +1555,13 @@ enum { LINF_COUNT = 0x1f, LINF_CAND = 0x20, LINF_MARK = 0x40, LINF_SEEN = 0x80 }
 typedef struct linf_flip_state {
     size_t nt, budget, marks;
     uint8_t *nflip;
+    int fresh; /* a build: linf_coords may allocate */
+    /* the distinct x (axis 0) and y (axis 1) coordinates of the points,
+     * ascending, once made (NULL before; see linf_coords), and the
+     * triangles the searches have visited so far */
+    const double *crd[2];
+    size_t ncrd[2], looked;
+    int crd_tried;
 } linf_flip_state;
 
 /* Slot t may hold a point strictly inside its conflict region that no flip
@@ -1638,13 +1661,14 @@ static cvt_status linf_lawson(cvt_dt *dt, linf_flip_state *fs, size_t top)
 static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs);
 static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs);
 
-static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
+static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt, int fresh)
 {
     size_t nt = dt->n_tri;
     CVT_TRY(reserve_stack(dt, 2 * 1024));
     /* flips per slot, one byte each, in first_of: free once insertion is
      * over, and its 4 (n + 1) bytes hold the 2n - 2 triangles at most */
-    linf_flip_state fs = {nt, 20 * nt + 1000, 0, (uint8_t *)(void *)dt->first_of};
+    linf_flip_state fs = {nt,     20 * nt + 1000, 0, (uint8_t *)(void *)dt->first_of,
+                          fresh,  {NULL, NULL},   {0, 0}, 0, 0};
     CVT_ASSERT(nt <= 4 * ((size_t)dt->n_points + 1));
     memset(fs.nflip, 0, nt);
     /* Every edge side is a seed, taken from the last slot down, and the
@@ -1688,6 +1712,116 @@ static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
     return CVT_OK;
 }
 
+/* The distinct coordinates of the points along each axis, sorted, for
+ * the searches of linf_inside and linf_holds_pts.  A search there costs the triangles that meet the
+ * region's box, and on points on a few lines that is most of the pass: on
+ * 2e5 points on ten vertical lines nearly every candidate is a flat sliver
+ * across the strip between two neighbouring lines, whose box spans a run of
+ * hundreds of points on each line, and every one of them was good, with
+ * nothing strictly inside the box at all (the 43172 searches spent the
+ * whole work bound, 1.2e8, and left 2.4e5 candidates unlooked at), and
+ * the global pass's bounded searches (linf_inside) took a seventh of the
+ * build once that was gone.  So once the searches have visited 4
+ * triangles a finite one (a few triangle visits a point cost about what
+ * the sort does; uniform points never come near), the coordinates are sorted, into dt->bnd, the cavity boundary's
+ * scratch, which is free after insertion.  Only a build may grow it there:
+ * a rebuild (in the Lloyd loop, which does not allocate) uses the room a
+ * build of the same structure left, or does without.  Either way the
+ * answers are the same; only the work charged differs. */
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static cvt_status linf_coords(cvt_dt *dt, linf_flip_state *fs)
+{
+    size_t n = dt->n_points;
+    fs->crd_tried = 1;
+    if (n > (SIZE_MAX / sizeof(cvt_idx) - 64) / 4) return CVT_OK;
+    size_t need = 4 * n + 64; /* two arrays of n doubles, in cvt_idx words */
+    if (need > dt->cap_bnd) {
+        if (!fs->fresh) return CVT_OK;
+        CVT_TRY(cvt_grow(dt->alloc, (void **)&dt->bnd, &dt->cap_bnd, need, sizeof(cvt_idx)));
+    }
+    double *c = (double *)(void *)dt->bnd;
+    for (int ax = 0; ax < 2; ax++) {
+        double *v = c + (size_t)ax * n;
+        for (size_t i = 0; i < n; i++) v[i] = P(dt, (cvt_idx)i)[ax];
+        qsort(v, n, sizeof *v, cmp_double);
+        size_t m = 0;
+        for (size_t i = 0; i < n; i++)
+            if (m == 0 || v[i] != v[m - 1]) v[m++] = v[i];
+        fs->crd[ax] = v;
+        fs->ncrd[ax] = m;
+    }
+    return CVT_OK;
+}
+
+/* Does some coordinate v[0..n) (ascending) lie strictly between lo and
+ * hi? */
+static int coord_between(const double *v, size_t n, double lo, double hi)
+{
+    size_t a = 0, b = n; /* the first v[i] > lo is in [a, b] */
+    while (a < b) {
+        size_t m = a + (b - a) / 2;
+        if (v[m] > lo) b = m;
+        else a = m + 1;
+    }
+    return a < n && v[a] < hi;
+}
+
+/* The box of the conflict region of (a, b, c) as the searches take it
+ * (see linf_holds_pts): box = {x0, x1, y0, y1}, the sides that lie on the
+ * side lines of the bounding box exact, a rounded one moved out by a
+ * margin that covers its rounding, so that every point strictly inside the
+ * region lies strictly inside the box.  Returns 0 when the triple has no
+ * circumsquare (box untouched). */
+static int linf_search_box(const double *pa, const double *pb, const double *pc, double box[4])
+{
+    double r[4];
+    int rounded;
+    if (cvt_insquare_region(pa, pb, pc, r, &rounded) == 0) return 0;
+    double tol = 0x1p-40 * (fabs(r[0]) + fabs(r[1]) + fabs(r[2]) + fabs(r[3]));
+    box[0] = r[0] - (rounded & 1 ? tol : 0.0), box[1] = r[1] + (rounded & 2 ? tol : 0.0);
+    box[2] = r[2] - (rounded & 4 ? tol : 0.0), box[3] = r[3] + (rounded & 8 ? tol : 0.0);
+    return 1;
+}
+
+/* With the coordinates made: 1 when no point lies strictly inside box =
+ * {x0, x1, y0, y1}, because none has its x strictly between x0 and x1 or
+ * none its y strictly between y0 and y1. */
+static int linf_box_empty(const linf_flip_state *fs, const double box[4])
+{
+    return fs->crd[0] && (!coord_between(fs->crd[0], fs->ncrd[0], box[0], box[1]) ||
+                          !coord_between(fs->crd[1], fs->ncrd[1], box[2], box[3]));
+}
+
+/* With the coordinates made: 1 when no point lies strictly inside the
+ * conflict region of (a, b, c), or the triple has no circumsquare.  The
+ * region lies in linf_search_box's box (and a point strictly inside it
+ * strictly inside the box), so an empty box proves it: on the strip
+ * between two neighbouring lines x = x1 and x = x2 (no point with x1 < x <
+ * x2), a sliding triple's region is its bounding box [x1, x2] x [ymin,
+ * ymax], exact, and nothing is strictly inside; a unique square grown across
+ * the strip reaches over a line, and is searched as before. */
+static int linf_region_empty(const linf_flip_state *fs, const double *pa, const double *pb,
+                             const double *pc)
+{
+    if (!fs->crd[0]) return 0;
+    double box[4];
+    if (!linf_search_box(pa, pb, pc, box)) return 1;
+    return linf_box_empty(fs, box);
+}
+
+/* Makes the coordinates when the searches have done enough work for it
+ * (see linf_coords). */
+static inline cvt_status linf_coords_due(cvt_dt *dt, linf_flip_state *fs, size_t more)
+{
+    if (fs->crd_tried || fs->looked + more < 4 * fs->nt) return CVT_OK;
+    return linf_coords(dt, fs);
+}
+
 /* A vertex strictly inside the conflict region of the finite triangle t
  * (cvt_insquare_strict), looked for among the triangles near t whose edges
  * reach into the region's box, or CVT_NONE.  Triples without a
@@ -1698,13 +1832,14 @@ enum { LINF_NEAR = 64 };
 static inline double min_d(double a, double b) { return a < b ? a : b; }
 static inline double max_d(double a, double b) { return a > b ? a : b; }
 
-static cvt_idx linf_inside(cvt_dt *dt, linf_flip_state *fs, cvt_idx t)
+static cvt_status linf_inside(cvt_dt *dt, linf_flip_state *fs, cvt_idx t, cvt_idx *pfound)
 {
     const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
     const double *pa = P(dt, v[0]), *pb = P(dt, v[1]), *pc = P(dt, v[2]);
     double cx, cy, h, lx, ly;
+    *pfound = CVT_NONE;
     int kind = cvt_linf_circumsquare(pa, pb, pc, &cx, &cy, &h);
-    if (kind == 0) return CVT_NONE;
+    if (kind == 0) return CVT_OK;
     if (kind == 1) {
         lx = ly = h;
     } else { /* sliding: the common rectangle, the bounding box */
@@ -1719,6 +1854,10 @@ static cvt_idx linf_inside(cvt_dt *dt, linf_flip_state *fs, cvt_idx t)
      * the rounded box */
     double x0 = cx - lx, x1 = cx + lx, y0 = cy - ly, y1 = cy + ly;
     double tol = 0x1p-40 * (fabs(cx) + fabs(cy) + h);
+    /* what the search returns is strictly inside the region: none when
+     * no point can be (see linf_region_empty) */
+    CVT_TRY(linf_coords_due(dt, fs, 0));
+    if (linf_region_empty(fs, pa, pb, pc)) return CVT_OK;
     cvt_idx seen[LINF_NEAR], found = CVT_NONE;
     uint8_t *nflip = fs->nflip;
     size_t ns = 0, nt = fs->nt;
@@ -1753,7 +1892,9 @@ static cvt_idx linf_inside(cvt_dt *dt, linf_flip_state *fs, cvt_idx t)
         }
     }
     for (size_t k = 0; k < ns; k++) nflip[seen[k]] &= (uint8_t)~LINF_SEEN;
-    return found;
+    fs->looked += ns;
+    *pfound = found;
+    return CVT_OK;
 }
 
 /* Brings vertex q, strictly inside the conflict region of t, next to t's
@@ -1840,7 +1981,8 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
                 tie = cvt_insquare_filter_box(p0, p1, p2, box, P(dt, d)) >= 0;
             }
             if (!tie) continue;
-            cvt_idx q = linf_inside(dt, fs, (cvt_idx)t);
+            cvt_idx q;
+            CVT_TRY(linf_inside(dt, fs, (cvt_idx)t, &q));
             if (q == CVT_NONE) continue;
             size_t top = 0;
             CVT_TRY(linf_reach(dt, fs, (cvt_idx)t, q, &top));
@@ -1958,14 +2100,21 @@ static cvt_status linf_holds_pts(cvt_dt *dt, linf_settle_state *ss, cvt_idx a, c
 {
     const double *pa = P(dt, a), *pb = P(dt, b), *pc = P(dt, c);
     double box[4];
-    int rounded;
     *holds = -1;
-    if (cvt_insquare_region(pa, pb, pc, box, &rounded) == 0) return CVT_OK;
+    if (!linf_search_box(pa, pb, pc, box)) return CVT_OK;
     *holds = 0;
-    /* exact sides as they are, a rounded one with a margin */
-    double tol = 0x1p-40 * (fabs(box[0]) + fabs(box[1]) + fabs(box[2]) + fabs(box[3]));
-    double x0 = box[0] - (rounded & 1 ? tol : 0.0), x1 = box[1] + (rounded & 2 ? tol : 0.0);
-    double y0 = box[2] - (rounded & 4 ? tol : 0.0), y1 = box[3] + (rounded & 8 ? tol : 0.0);
+    double x0 = box[0], x1 = box[1], y0 = box[2], y1 = box[3];
+    /* The search below tests only the vertices u with x0 < ux < x1 and
+     * y0 < uy < y1.  When no point has its x (or its y) strictly between
+     * those bounds, it tests none and finds nothing: the answer, 0, is
+     * known without it (every vertex is a point, cur[0..n_points) read
+     * through P, which linf_coords sorted). */
+    linf_flip_state *fs = ss->fs;
+    CVT_TRY(linf_coords_due(dt, fs, 0));
+    if (fs->crd[0]) {
+        if (!linf_visit(ss)) return CVT_OK;
+        if (linf_box_empty(fs, box)) return CVT_OK;
+    }
     uint8_t *nflip = ss->fs->nflip;
     size_t nt = ss->fs->nt, base = ss->work, end = base;
     if (end + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
@@ -1998,6 +2147,7 @@ static cvt_status linf_holds_pts(cvt_dt *dt, linf_settle_state *ss, cvt_idx a, c
         }
     }
     for (size_t k = base; k < end; k++) nflip[dt->stack[k]] &= (uint8_t)~LINF_SEEN;
+    fs->looked += end - base;
     return CVT_OK;
 }
 
@@ -2616,7 +2766,7 @@ cvt_status cvt_dt_rebuild(cvt_dt *dt, const double *xy)
         double t0 = cvt_now();
         int done = 0;
         CVT_TRY(repair_moved(dt, &done));
-        if (done && dt->norm == CVT_NORM_LINF) CVT_TRY(linf_flips(dt));
+        if (done && dt->norm == CVT_NORM_LINF) CVT_TRY(linf_flips(dt, 0));
         dt->stats.t_repair = cvt_now() - t0;
         if (done) {
             memcpy(dt->ipts, xy, 2 * n * sizeof *dt->ipts);
@@ -2629,7 +2779,7 @@ cvt_status cvt_dt_rebuild(cvt_dt *dt, const double *xy)
         dt->stats.n_reinserted = 0;
         dt->stats.n_duplicates = 0;
     }
-    return insert_all(dt);
+    return insert_all(dt, 0);
 }
 
 /* ------------------------------------------------------------------ */
