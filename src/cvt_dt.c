@@ -556,13 +556,71 @@ static size_t cavity_boundary(cvt_dt *dt, const cvt_idx *cav, size_t k,
  * flag or come without one. */
 #define BND_SEEN 0x80000000u
 
+/* For the large cavities of shrink_cavity, where looking a triangle up
+ * in the cavity list and an edge up in the boundary, both by a linear
+ * scan, made shrinking quadratic (on 2e5 points on ten vertical lines,
+ * about 1900 cavities of 740 triangles on average, each shrunk about 450
+ * times: a third of the insertion), an index in dt->bnd after the room
+ * for 3k + 4 edges: an open-addressed table from each cavity triangle to
+ * its place in cav and the places in bnd of its boundary edges (by local
+ * edge index).  It only finds what the scans found; the order of work is
+ * unchanged. */
+enum { SHRINK_INDEX_MIN = 32, SHRINK_ENTRY = 5 }; /* key, place in cav, 3 edges */
+
+typedef struct shrink_index {
+    cvt_idx *tab;
+    size_t mask;
+} shrink_index;
+
+/* The table's size for a cavity of k triangles: a power of two at least
+ * 2k entries, 0 below SHRINK_INDEX_MIN; in boundary edges' room (4 words). */
+static size_t shrink_index_slots(size_t k)
+{
+    if (k < SHRINK_INDEX_MIN) return 0;
+    size_t h = 64;
+    while (h < 2 * k) h *= 2;
+    return h;
+}
+
+static cvt_idx *shrink_entry(const shrink_index *ix, cvt_idx t)
+{
+    size_t h = ((size_t)t * 2654435761u) & ix->mask;
+    for (;;) {
+        cvt_idx *e = ix->tab + SHRINK_ENTRY * h;
+        if (e[0] == t || e[0] == CVT_NONE) {
+            e[0] = t;
+            return e;
+        }
+        h = (h + 1) & ix->mask;
+    }
+}
+
+/* Notes that bnd[e] is the edge of the cavity triangle behind it (the one
+ * across from its outer triangle). */
+static void shrink_note_edge(const cvt_dt *dt, const shrink_index *ix, const bedge *bnd, size_t e)
+{
+    cvt_idx outer = bnd[e].outer;
+    cvt_idx in = dt->tri_adj[3 * (size_t)outer + (bnd[e].oe & 3u)];
+    shrink_entry(ix, in)[2 + back_index(dt, in, outer)] = (cvt_idx)e;
+}
+
+/* While shrink_cavity runs, bit 31 of a boundary edge's oe says that p was
+ * found to see the edge from inside (it stays so: the edge and p do not
+ * change); the edges that go and come (drop_from_boundary) move with their
+ * flag or come without one. */
+#define BND_SEEN 0x80000000u
+
 /* L-inf only: triangle t has just left the cavity (its mark cleared); the
  * boundary bnd[0..*m) loses t's edges to triangles outside and gains the
  * edges of the cavity triangles next to t, seen from their side.  There is
- * room: the boundary of a cavity of k triangles has at most 3k edges. */
-static void drop_from_boundary(cvt_dt *dt, cvt_idx t, bedge *bnd, size_t *m)
+ * room: the boundary of a cavity of k triangles has at most 3k edges.
+ * Returns the lowest place in bnd it wrote, or *m on return if none.  ix:
+ * the index, or NULL. */
+static size_t drop_from_boundary(cvt_dt *dt, cvt_idx t, bedge *bnd, size_t *m,
+                                 const shrink_index *ix)
 {
     const cvt_idx *adj = dt->tri_adj + 3 * (size_t)t;
+    size_t low = SIZE_MAX;
     for (int j = 0; j < 3; j++) {
         cvt_idx nb = adj[j];
         if (marked(dt, nb)) {
@@ -572,17 +630,30 @@ static void drop_from_boundary(cvt_dt *dt, cvt_idx t, bedge *bnd, size_t *m)
             bnd[*m].v = w[PRV(jj)] & ~MARK;
             bnd[*m].outer = t;
             bnd[*m].oe = (cvt_idx)j;
+            if (ix) shrink_entry(ix, nb)[2 + jj] = (cvt_idx)*m;
+            low = *m < low ? *m : low;
             (*m)++;
             continue;
         }
-        for (size_t e = 0; e < *m; e++) {
-            if (bnd[e].outer == nb &&
-                dt->tri_adj[3 * (size_t)nb + (bnd[e].oe & ~BND_SEEN)] == t) {
-                bnd[e] = bnd[--*m];
-                break;
+        /* the edge between t and nb, seen from nb (the first such one) */
+        size_t e = *m;
+        if (ix) {
+            e = shrink_entry(ix, t)[2 + j];
+        } else {
+            for (e = 0; e < *m; e++)
+                if (bnd[e].outer == nb &&
+                    dt->tri_adj[3 * (size_t)nb + (bnd[e].oe & ~BND_SEEN)] == t)
+                    break;
+        }
+        if (e < *m) {
+            bnd[e] = bnd[--*m];
+            if (e < *m) {
+                if (ix) shrink_note_edge(dt, ix, bnd, e);
+                low = e < low ? e : low;
             }
         }
     }
+    return low < *m ? low : *m;
 }
 
 /* L-inf only: shrinks the cavity until p sees every boundary edge from inside
@@ -648,37 +719,56 @@ static size_t shrink_cavity(cvt_dt *dt, cvt_idx ip, cvt_idx *cav, size_t k,
     }
     int all_seen = 0; /* p sees every finite edge of bnd */
     int ghost_edge = 0; /* and some edge of bnd is not finite */
-    /* Each pass looks at the edges from the first, and the first hidden
-     * one takes its cavity triangle out; an edge seen from inside carries
-     * BND_SEEN, so that a later pass does not test it again (with points
-     * on lines, cavities are shrunk about 8 times a point, and testing
-     * every edge at every pass was a third of the insertion).  The
-     * passes are the same as without the flag. */
+    /* the index, for a large cavity (insert_point made room for it) */
+    shrink_index ixs, *ix = NULL;
+    size_t slots = shrink_index_slots(k);
+    if (slots) {
+        ixs.tab = (cvt_idx *)(void *)(bnd + 3 * k + 4);
+        ixs.mask = slots - 1;
+        ix = &ixs;
+        for (size_t q = 0; q < SHRINK_ENTRY * slots; q++) ixs.tab[q] = CVT_NONE;
+        for (size_t c = 0; c < k; c++) shrink_entry(ix, cav[c])[1] = (cvt_idx)c;
+        for (size_t e = 0; e < *m; e++) shrink_note_edge(dt, ix, bnd, e);
+    }
+    /* Each pass takes out the cavity triangle behind the first hidden edge
+     * of bnd.  An edge seen from inside carries BND_SEEN, so that it is not
+     * tested again (with points on lines, cavities are shrunk about 8
+     * times a point, and testing every edge at every pass was a third of
+     * the insertion), and a pass starts at the lowest place that changed
+     * since the last one (`from`): the edges before it are seen or
+     * infinite, as they were.  The passes are the same as when each one
+     * tested the edges from the first. */
+    size_t from = 0;
     for (;;) {
         int removed = 0, hidden = 0;
-        ghost_edge = 0;
-        for (size_t e = 0; e < *m && !removed; e++) {
-            if (bnd[e].u == inf || bnd[e].v == inf) {
-                ghost_edge = 1;
+        size_t e = from;
+        for (; e < *m; e++) {
+            if (bnd[e].oe & BND_SEEN) continue;
+            if (bnd[e].u == inf || bnd[e].v == inf) continue;
+            if (cvt_orient2d(P(dt, bnd[e].u), P(dt, bnd[e].v), p,
+                             &dt->stats.pred) > 0) {
+                bnd[e].oe |= BND_SEEN;
                 continue;
             }
-            if (cvt_orient2d(P(dt, bnd[e].u), P(dt, bnd[e].v), p,
-                             &dt->stats.pred) > 0)
-                continue;
             hidden = 1;
             /* the cavity triangle behind this edge goes */
             cvt_idx t = dt->tri_adj[3 * (size_t)bnd[e].outer + bnd[e].oe];
-            for (size_t c = keep + 1; c < k; c++) {
-                if (cav[c] == t) {
-                    clear_mark(dt, t);
-                    cav[c] = cav[--k];
-                    removed = 1;
-                    break;
-                }
+            size_t c = keep + 1;
+            if (ix) {
+                c = shrink_entry(ix, t)[1];
+                c = c > keep ? c : k;
+            } else {
+                while (c < k && cav[c] != t) c++;
             }
-            if (!removed) break; /* a kept triangle: give up below */
+            if (c >= k) break; /* a kept triangle: give up below */
+            clear_mark(dt, t);
+            cav[c] = cav[--k];
+            if (ix && c < k) shrink_entry(ix, cav[c])[1] = (cvt_idx)c;
+            removed = 1;
             note_held(dt, t, p, held, nh);
-            drop_from_boundary(dt, t, bnd, m);
+            size_t low = drop_from_boundary(dt, t, bnd, m, ix);
+            from = low < e ? low : e;
+            break;
         }
         if (!removed) {
             all_seen = !hidden;
@@ -686,7 +776,10 @@ static size_t shrink_cavity(cvt_dt *dt, cvt_idx ip, cvt_idx *cav, size_t k,
         }
         dt->stats.cavity_shrinks++;
     }
-    for (size_t e = 0; e < *m; e++) bnd[e].oe &= ~BND_SEEN;
+    for (size_t e = 0; e < *m; e++) {
+        bnd[e].oe &= ~BND_SEEN;
+        ghost_edge |= bnd[e].u == inf || bnd[e].v == inf;
+    }
     /* A disk with every vertex on the boundary has k + 2 boundary edges and
      * each boundary vertex starts exactly one of them.  When p sees every
      * edge (all finite) the second part holds by itself: the boundary is a
@@ -1044,7 +1137,8 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
     st = dt->stack;
     bnd = (bedge *)(void *)dt->bnd;
     if (dt->norm == CVT_NORM_LINF) {
-        CVT_TRY(reserve_bnd(dt, 3 * k + 4));
+        /* the edges a shrunk cavity can have, and shrink_cavity's index */
+        CVT_TRY(reserve_bnd(dt, 3 * k + 4 + (SHRINK_ENTRY * shrink_index_slots(k) + 3) / 4));
         bnd = (bedge *)(void *)dt->bnd;
         k = shrink_cavity(dt, ip, st, k, keep, bnd, &m, held, &nheld);
     }
@@ -1816,9 +1910,9 @@ static int linf_region_empty(const linf_flip_state *fs, const double *pa, const 
 
 /* Makes the coordinates when the searches have done enough work for it
  * (see linf_coords). */
-static inline cvt_status linf_coords_due(cvt_dt *dt, linf_flip_state *fs, size_t more)
+static inline cvt_status linf_coords_due(cvt_dt *dt, linf_flip_state *fs)
 {
-    if (fs->crd_tried || fs->looked + more < 4 * fs->nt) return CVT_OK;
+    if (fs->crd_tried || fs->looked < 4 * fs->nt) return CVT_OK;
     return linf_coords(dt, fs);
 }
 
@@ -1856,7 +1950,7 @@ static cvt_status linf_inside(cvt_dt *dt, linf_flip_state *fs, cvt_idx t, cvt_id
     double tol = 0x1p-40 * (fabs(cx) + fabs(cy) + h);
     /* what the search returns is strictly inside the region: none when
      * no point can be (see linf_region_empty) */
-    CVT_TRY(linf_coords_due(dt, fs, 0));
+    CVT_TRY(linf_coords_due(dt, fs));
     if (linf_region_empty(fs, pa, pb, pc)) return CVT_OK;
     cvt_idx seen[LINF_NEAR], found = CVT_NONE;
     uint8_t *nflip = fs->nflip;
@@ -2110,7 +2204,7 @@ static cvt_status linf_holds_pts(cvt_dt *dt, linf_settle_state *ss, cvt_idx a, c
      * known without it (every vertex is a point, cur[0..n_points) read
      * through P, which linf_coords sorted). */
     linf_flip_state *fs = ss->fs;
-    CVT_TRY(linf_coords_due(dt, fs, 0));
+    CVT_TRY(linf_coords_due(dt, fs));
     if (fs->crd[0]) {
         if (!linf_visit(ss)) return CVT_OK;
         if (linf_box_empty(fs, box)) return CVT_OK;
