@@ -394,23 +394,10 @@ int cvt_insquare_exact(const double *a, const double *b, const double *c,
  * coordinate 2^400 times smaller than the largest).  Shewchuk's
  * grow-expansion with exact two-sums; the sign of a nonoverlapping
  * expansion is that of its largest nonzero component, the last one. */
-static int sum_sign(double *t, int n)
+static __attribute__((noinline)) int sum_sign_exact(double *t, int n, double big)
 {
-    double big = 0.0, abs_sum = 0.0, sum = 0.0;
-    for (int i = 0; i < n; i++) {
-        double a = fabs(t[i]);
-        big = a > big ? a : big;
-        abs_sum += a;
-        sum += t[i];
-    }
-    if (big > 0x1p1016) {
+    if (big > 0x1p1016)
         for (int i = 0; i < n; i++) t[i] *= 0x1p-16;
-    } else if (abs_sum > 0x1p-900 && fabs(sum) > 0x1p-47 * abs_sum) {
-        /* the rounded sum of n <= 24 terms is off by less than 24 units of
-         * roundoff of abs_sum (itself rounded by less than that), fewer
-         * than the 64 of the margin: its sign is the exact one */
-        return sum > 0.0 ? 1 : -1;
-    }
     double e[24];
     int m = 0;
     for (int i = 0; i < n; i++) {
@@ -429,18 +416,47 @@ static int sum_sign(double *t, int n)
     return e[m - 1] > 0.0 ? 1 : -1;
 }
 
+/* The filter inline (the construction's test calls it a few times a
+ * test, on points on lines most of the insertion's tests, and a call cost
+ * about as much as the filter), the expansion out of line. */
+static inline int sum_sign(double *t, int n)
+{
+    double big = 0.0, abs_sum = 0.0, sum = 0.0;
+    for (int i = 0; i < n; i++) {
+        double a = fabs(t[i]);
+        big = a > big ? a : big;
+        abs_sum += a;
+        sum += t[i];
+    }
+    /* the rounded sum of n <= 24 terms is off by less than 24 units of
+     * roundoff of abs_sum (itself rounded by less than that), fewer than
+     * the 64 of the margin: its sign is the exact one */
+    if (!(big > 0x1p1016) && abs_sum > 0x1p-900 && fabs(sum) > 0x1p-47 * abs_sum)
+        return sum > 0.0 ? 1 : -1;
+    return sum_sign_exact(t, n, big);
+}
+
 /* The square S of section 6, each side as terms whose exact sum is twice
  * its coordinate: side 2k is the low one along axis k, 2k + 1 the high
  * one. */
 typedef struct lex_square {
     double t[4][10];
     int n[4];
+    /* per side, for side_sign's filter: the terms' rounded sum, in order,
+     * the sum of their magnitudes and the largest */
+    double sum[4], abs[4], big[4];
 } lex_square;
 
 static void put(lex_square *S, int j, const double *t, int n)
 {
-    for (int i = 0; i < n; i++) S->t[j][i] = t[i];
+    double sum = 0.0, abs_sum = 0.0, big = 0.0;
+    for (int i = 0; i < n; i++) {
+        S->t[j][i] = t[i];
+        double a = fabs(t[i]);
+        sum += t[i], abs_sum += a, big = a > big ? a : big;
+    }
     S->n[j] = n;
+    S->sum[j] = sum, S->abs[j] = abs_sum, S->big[j] = big;
 }
 
 /* sign(v - side j) */
@@ -450,6 +466,17 @@ static int side_sign(const lex_square *S, int j, double v)
     int n = S->n[j];
     if (n == 2 && S->t[j][0] == S->t[j][1]) /* a plain side */
         return (v > S->t[j][0]) - (v < S->t[j][0]);
+    /* The filter of sum_sign on the terms v, v and the side's negated,
+     * with the side's sums made once (put): x = 2v - sum is off the exact
+     * 2v - (sum of the terms) by less than u |x| + (n - 1) u (sum of
+     * magnitudes), u = 2^-53, n <= 10, so a margin of 64 units of the
+     * magnitudes' sum (rounded by less than 12 units) decides its sign;
+     * the same guards against overflow and subnormal sums. */
+    double av = fabs(v), abs_sum = S->abs[j] + 2.0 * av;
+    double big = S->big[j] > av ? S->big[j] : av;
+    double x = (v + v) - S->sum[j];
+    if (!(big > 0x1p1016) && abs_sum > 0x1p-900 && fabs(x) > 0x1p-47 * abs_sum)
+        return x > 0.0 ? 1 : -1;
     t[0] = v, t[1] = v;
     for (int i = 0; i < n; i++) t[2 + i] = -S->t[j][i];
     return sum_sign(t, n + 2);
