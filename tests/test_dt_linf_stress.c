@@ -294,6 +294,46 @@ static void test_gridlines_63(void)
 }
 
 static void test_ten_lines(void) { ten_lines(50000, 1); }
+
+/* A rebuild of points on ten vertical lines, moved along their lines (x
+ * kept): the flip passes run again on a structure whose build sorted the
+ * points' coordinates for the settling pass's searches (cvt_dt.c,
+ * linf_coords) and left the room, which a rebuild uses without allocating.
+ * Empty squares afterwards, and two structures given the same build and
+ * rebuild end with the same triangles. */
+static void test_ten_lines_rebuild(void)
+{
+    size_t n = 20000;
+    double *xy = malloc(2 * n * sizeof *xy);
+    cvt_rng r;
+    cvt_rng_seed(&r, 5);
+    for (size_t i = 0; i < n; i++) {
+        xy[2 * i] = 0.05 + 0.1 * (double)(cvt_rng_next(&r) % 10);
+        xy[2 * i + 1] = cvt_rng_uniform(&r);
+    }
+    cvt_dt a, b;
+    cvt_dt_init(&a, CVT_NORM_LINF, NULL);
+    cvt_dt_init(&b, CVT_NORM_LINF, NULL);
+    CHECK_OK(cvt_dt_build(&a, xy, n));
+    CHECK_OK(cvt_dt_build(&b, xy, n));
+    for (size_t i = 0; i < n; i++) xy[2 * i + 1] += 2e-5 * (cvt_rng_uniform(&r) - 0.5);
+    CHECK_OK(cvt_dt_rebuild(&a, xy));
+    CHECK_OK(cvt_dt_rebuild(&b, xy));
+    char why[256] = "";
+    CHECK_MSG(cvt_dt_check(&a, why, sizeof why) == CVT_OK, "ten lines rebuilt: %s", why);
+    size_t bad = holding(&a, "ten lines rebuilt", xy, n);
+    CHECK_MSG(bad == 0, "ten lines rebuilt: %zu triangles hold a point strictly inside "
+              "their conflict region", bad);
+    CHECK(a.n_tri == b.n_tri && a.n_ghost == b.n_ghost);
+    if (a.n_tri == b.n_tri && a.n_ghost == b.n_ghost) {
+        size_t q = 3 * (a.n_tri + a.n_ghost);
+        CHECK(memcmp(a.tri_v, b.tri_v, q * sizeof *a.tri_v) == 0);
+        CHECK(memcmp(a.tri_adj, b.tri_adj, q * sizeof *a.tri_adj) == 0);
+    }
+    cvt_dt_free(&a);
+    cvt_dt_free(&b);
+    free(xy);
+}
 static void test_ten_lines_1e5(void) { ten_lines(100000, 2); }
 
 int main(void)
@@ -301,6 +341,7 @@ int main(void)
     RUN(test_stress);
     RUN(test_gridlines_63);
     RUN(test_ten_lines);
+    RUN(test_ten_lines_rebuild);
     RUN(test_ten_lines_1e5);
     return harness_summary("test_dt_linf_stress");
 }
