@@ -281,6 +281,25 @@ static void hilbert_sort(cvt_dt *dt, size_t n, double x0, double y0, double x1,
 /* ------------------------------------------------------------------ */
 /* predicates on triangles */
 
+/* cvt_orient2d, exact, counted as it counts; where its filter cannot
+ * decide and one of the two products of the determinant is exactly zero
+ * (two of the points share a coordinate), the sign is that of the other
+ * product, the product of the signs of two differences (see orient in
+ * cvt_pred_linf.c), without the expansion: on points on lines, cavity
+ * edges along a line with the new point on it. */
+static inline int orient_c(const double *a, const double *b, const double *c,
+                           cvt_pred_counts *k)
+{
+    int s = cvt_orient2d_filter(a, b, c);
+    k->orient++;
+    if (CVT_PRED_LIKELY(s != 0)) return s;
+    k->orient_exact++;
+    double adx = a[0] - c[0], bdy = b[1] - c[1], ady = a[1] - c[1], bdx = b[0] - c[0];
+    if (adx == 0.0 || bdy == 0.0) return -(((ady > 0.0) - (ady < 0.0)) * ((bdx > 0.0) - (bdx < 0.0)));
+    if (ady == 0.0 || bdx == 0.0) return ((adx > 0.0) - (adx < 0.0)) * ((bdy > 0.0) - (bdy < 0.0));
+    return cvt_orient2d_exact(a, b, c);
+}
+
 static int same_point(const double *a, const double *b)
 {
     return a[0] == b[0] && a[1] == b[1];
@@ -469,7 +488,7 @@ static cvt_idx locate(cvt_dt *dt, cvt_idx start, cvt_idx ip, uint32_t *rnd,
         for (int j = 0; j < 3; j++, i = NXT(i)) {
             cvt_idx nb = adj[i];
             if (nb == prev) continue; /* p is strictly on this side of it */
-            int o = cvt_orient2d(P(dt, v[NXT(i)]), P(dt, v[PRV(i)]), p, &dt->stats.pred);
+            int o = orient_c(P(dt, v[NXT(i)]), P(dt, v[PRV(i)]), p, &dt->stats.pred);
             if (o < 0) {
                 prev = t;
                 t = nb;
@@ -745,8 +764,7 @@ static size_t shrink_cavity(cvt_dt *dt, cvt_idx ip, cvt_idx *cav, size_t k,
         for (; e < *m; e++) {
             if (bnd[e].oe & BND_SEEN) continue;
             if (bnd[e].u == inf || bnd[e].v == inf) continue;
-            if (cvt_orient2d(P(dt, bnd[e].u), P(dt, bnd[e].v), p,
-                             &dt->stats.pred) > 0) {
+            if (orient_c(P(dt, bnd[e].u), P(dt, bnd[e].v), p, &dt->stats.pred) > 0) {
                 bnd[e].oe |= BND_SEEN;
                 continue;
             }
@@ -797,7 +815,7 @@ static size_t shrink_cavity(cvt_dt *dt, cvt_idx ip, cvt_idx *cav, size_t k,
     }
     for (size_t e = 0; ok && !all_seen && e < *m; e++) {
         if (bnd[e].u == inf || bnd[e].v == inf) continue;
-        if (cvt_orient2d(P(dt, bnd[e].u), P(dt, bnd[e].v), p, &dt->stats.pred) <= 0)
+        if (orient_c(P(dt, bnd[e].u), P(dt, bnd[e].v), p, &dt->stats.pred) <= 0)
             ok = 0;
     }
     if (ok) return k;

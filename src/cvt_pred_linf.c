@@ -281,6 +281,25 @@ static void classify(const double *const P[3], region *r)
 
 static inline cvt_idx min2(cvt_idx a, cvt_idx b) { return a < b ? a : b; }
 
+static inline int sgn(double x) { return (x > 0.0) - (x < 0.0); }
+
+/* cvt_orient2d, exact.  Where its filter cannot decide and one of the two
+ * products of the determinant (ax - cx)(by - cy) - (ay - cy)(bx - cx) is
+ * exactly zero (two of the points share a coordinate: on points on lines,
+ * most of the ties' orientations, which the expansion took a twentieth of
+ * the insertion for), the sign is that of the other product, the product
+ * of the signs of two differences; a difference of two doubles rounds to
+ * a number of its own sign, and to zero only when it is zero. */
+static inline int orient(const double *a, const double *b, const double *c)
+{
+    int s = cvt_orient2d_filter(a, b, c);
+    if (s) return s;
+    double adx = a[0] - c[0], bdy = b[1] - c[1], ady = a[1] - c[1], bdx = b[0] - c[0];
+    if (adx == 0.0 || bdy == 0.0) return -(sgn(ady) * sgn(bdx));
+    if (ady == 0.0 || bdx == 0.0) return sgn(adx) * sgn(bdy);
+    return cvt_orient2d_exact(a, b, c);
+}
+
 /* Section 3: d is on the boundary of R; mid is the vertex strictly inside
  * B (case (N)), or -1.  R is convex and a, b, c lie on its boundary, so the
  * chord between two of them cuts R into the triangle's side and a cap whose
@@ -296,7 +315,7 @@ static int tie_break(const double *const P[3], const cvt_idx I[3],
 {
     int o[3]; /* o[v]: d against the edge opposite vertex v */
     for (int v = 0; v < 3; v++)
-        o[v] = cvt_orient2d(P[(v + 1) % 3], P[(v + 2) % 3], d, NULL);
+        o[v] = orient(P[(v + 1) % 3], P[(v + 2) % 3], d);
     if (o[0] >= 0 && o[1] >= 0 && o[2] >= 0) return 1; /* (a) */
     if (mid >= 0) { /* (c) */
         cvt_idx ends = min2(I[(mid + 1) % 3], I[(mid + 2) % 3]);
@@ -574,6 +593,75 @@ static int lex_tie(const lex_square *S, const double *const P[3], const double *
     return best < 0 ? 1 : -1;
 }
 
+/* The construction's test for a sliding triple in floating point, where
+ * that is certain: what cvt_insquare_build answers, or 0 to leave it to the
+ * exact path.  u is the long axis, the pair P[pi], P[qi] on one end line,
+ * lo_u <= d_u <= hi_u.  Points on lines make nearly every test of the
+ * insertion one of these, most of them ties (d on an end line, inside S
+ * across), which the exact path decided in about a thousand
+ * instructions.  The decisions, as in slide_square, side_sign and lex_tie:
+ * the clamp of S (c1, c2), d against S's sides across u (twice each side:
+ * lo2, hi2), and, for d on the end line of the single vertex t, t against
+ * them and 2 d + 2 t - lo2 - hi2 (twice d + t minus twice the side's
+ * middle).  Each is an exact sum of at most 12 terms of magnitude at most
+ * M/2 (M below: twice the sum of the magnitudes of the coordinates used;
+ * t's across u lies between lo_w and hi_w), so its rounded value, formed
+ * by at most 11 additions of exact terms (doubling is exact), is off by
+ * less than 11 u 6 M < 2^-46 M (u = 2^-53); a value beyond eps = 2^-44 M
+ * has the exact sign.  Additions do not underflow (a sum in the subnormal
+ * range is exact); 2^-900 < M < 2^1000 keeps everything finite and eps
+ * a normal number.  Any value within
+ * eps, or an exact tie the rules below do not settle, returns 0. */
+static int slide_fast(const double *const P[3], const cvt_idx I[3], const double *d,
+                      cvt_idx id, const double *lo, const double *hi, int u, int pi,
+                      int qi, cvt_pred_counts *k)
+{
+    const int w = 1 - u;
+    const double *p = P[pi], *q = P[qi];
+    double M = 2.0 * (fabs(p[w]) + fabs(q[w]) + fabs(lo[w]) + fabs(hi[w]) + fabs(lo[u]) +
+                      fabs(hi[u]) + fabs(d[w]));
+    if (!(M < 0x1p1000 && M > 0x1p-900)) return 0;
+    double eps = 0x1p-44 * M;
+    double L = hi[u] - lo[u], s2 = p[w] + q[w];
+    double c1 = (s2 - 2.0 * hi[w]) + L, c2 = (s2 - 2.0 * lo[w]) - L;
+    if (!(fabs(c1) > eps) || !(fabs(c2) > eps)) return 0;
+    double lo2, hi2; /* twice S's low and high side across u */
+    if (c1 < 0.0) { /* the highest square */
+        lo2 = 2.0 * hi[w] - 2.0 * L, hi2 = 2.0 * hi[w];
+    } else if (c2 > 0.0) { /* the lowest */
+        lo2 = 2.0 * lo[w], hi2 = 2.0 * lo[w] + 2.0 * L;
+    } else { /* around the pair's middle */
+        lo2 = s2 - L, hi2 = s2 + L;
+    }
+    double dl = 2.0 * d[w] - lo2, dh = 2.0 * d[w] - hi2;
+    if (!(fabs(dl) > eps) || !(fabs(dh) > eps)) return 0;
+    if (dl < 0.0 || dh > 0.0) return -1;
+    if (d[u] > lo[u] && d[u] < hi[u]) return 1;
+    /* d on an end line, strictly inside S across: a tie (counted once it
+     * is decided here) */
+    int nv = 0, t = -1; /* the vertices on d's end line */
+    for (int i = 0; i < 3; i++)
+        if (P[i][u] == d[u]) nv++, t = i;
+    if (nv == 1) {
+        /* lex_tie: the single vertex t on d's side line */
+        const double *pt = P[t];
+        double tl = 2.0 * pt[w] - lo2, th = 2.0 * pt[w] - hi2;
+        if (!(fabs(tl) > eps) || !(fabs(th) > eps)) return 0;
+        if (tl > 0.0 && th < 0.0) {
+            double x = (2.0 * d[w] + 2.0 * pt[w]) - (lo2 + hi2);
+            if (!(fabs(x) > eps)) return 0;
+            int a = (d[w] > pt[w]) - (d[w] < pt[w]);
+            int best = a * (x > 0.0 ? 1 : -1);
+            if (best) {
+                if (k) k->insquare_ties++;
+                return best < 0 ? 1 : -1;
+            }
+        }
+    }
+    if (k) k->insquare_ties++;
+    return tie_break(P, I, d, id, -1);
+}
+
 /* The construction's test (section 6): +1 or -1, never 0.  filter: the
  * in-square filter's answer for the same four points, or 0; for a triple
  * whose region is section 2's, a nonzero one stands. */
@@ -596,9 +684,18 @@ int cvt_insquare_build(const double *a, const double *b, const double *c,
             if (P[i][u] > lo[u] && P[i][u] < hi[u]) m = i;
         if (m < 0) {
             if (wh == 0) continue; /* B is the square */
-            /* sliding: the pair on one end line */
+            /* sliding: S spans [lo_u, hi_u] along u (plain sides), and d
+             * strictly beyond one is -1 whatever the other sides say
+             * (below, a side strictly passed answers -1, and nothing else
+             * is answered before all four are looked at); on points on
+             * lines, d on another line than the strip's two */
+            if (d[u] < lo[u] || d[u] > hi[u]) return -1;
+            /* the pair on one end line */
             int pi = P[0][u] == P[1][u] || P[0][u] == P[2][u] ? 0 : 1;
             int qi = P[0][u] == P[1][u] ? 1 : 2;
+            const cvt_idx I3[3] = {ia, ib, ic};
+            int fast = slide_fast(P, I3, d, id, lo, hi, u, pi, qi, k);
+            if (fast) return fast;
             slide_square(P[pi], P[qi], lo, hi, u, &S);
             found = 1;
             continue;
