@@ -2153,7 +2153,11 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
  * compared) is bounded by LINF_VISITS a finite triangle plus
  * LINF_VISITS_MIN: without a bound, 2e5 points on ten vertical lines took
  * minutes (searches over long slivers' squares, forced edges walked across
- * strips) where the build alone takes about 2 s; with it, about 8 s.  The
+ * strips) where the build alone takes about 2 s; with it, about 8 s, all
+ * of the bound spent (since the searches skip boxes that no coordinate
+ * reaches into, linf_coords, the pass ends there with its list empty after
+ * 2.4e5 units, and none of the 160 sets of lines at shared coordinates
+ * of the stress test's kind, seeds 21 to 100, runs out of it).  The
  * constant parts are what the hardest of the stress sets needs, so small
  * sets are settled fully: lines at shared coordinates, seed 63 turned
  * (4200 points), tries about 1.8e6 flips in 2e8 units of work; with 1e5
@@ -2168,7 +2172,8 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
 /* and, below LINF_SMALL finite triangles, LINF_VISITS_SMALL for each one
  * short of it: small sets get about three times LINF_VISITS_MIN, sets of
  * 1e5 points and more no more than before (2e5 points on ten vertical
- * lines, which spend it all, took 11 s with 3e8 for all instead of 6.4 s) */
+ * lines, which spent it all before linf_coords, took 11 s with 3e8 for all
+ * instead of 6.4 s) */
 enum { LINF_SMALL = 200000, LINF_VISITS_SMALL = 1000 };
 enum { LINF_DEPTH = 3, LINF_EFFORT = 64, LINF_EFFORT_MIN = 2000000 };
 
