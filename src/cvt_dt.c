@@ -35,6 +35,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define NXT(i) ((i) == 2 ? 0 : (i) + 1)
@@ -280,6 +281,25 @@ static void hilbert_sort(cvt_dt *dt, size_t n, double x0, double y0, double x1,
 /* ------------------------------------------------------------------ */
 /* predicates on triangles */
 
+/* cvt_orient2d, exact, counted as it counts; where its filter cannot
+ * decide and one of the two products of the determinant is exactly zero
+ * (two of the points share a coordinate), the sign is that of the other
+ * product, the product of the signs of two differences (see orient in
+ * cvt_pred_linf.c), without the expansion: on points on lines, cavity
+ * edges along a line with the new point on it. */
+static inline int orient_c(const double *a, const double *b, const double *c,
+                           cvt_pred_counts *k)
+{
+    int s = cvt_orient2d_filter(a, b, c);
+    k->orient++;
+    if (CVT_PRED_LIKELY(s != 0)) return s;
+    k->orient_exact++;
+    double adx = a[0] - c[0], bdy = b[1] - c[1], ady = a[1] - c[1], bdx = b[0] - c[0];
+    if (adx == 0.0 || bdy == 0.0) return -(((ady > 0.0) - (ady < 0.0)) * ((bdx > 0.0) - (bdx < 0.0)));
+    if (ady == 0.0 || bdx == 0.0) return ((adx > 0.0) - (adx < 0.0)) * ((bdy > 0.0) - (bdy < 0.0));
+    return cvt_orient2d_exact(a, b, c);
+}
+
 static int same_point(const double *a, const double *b)
 {
     return a[0] == b[0] && a[1] == b[1];
@@ -468,7 +488,7 @@ static cvt_idx locate(cvt_dt *dt, cvt_idx start, cvt_idx ip, uint32_t *rnd,
         for (int j = 0; j < 3; j++, i = NXT(i)) {
             cvt_idx nb = adj[i];
             if (nb == prev) continue; /* p is strictly on this side of it */
-            int o = cvt_orient2d(P(dt, v[NXT(i)]), P(dt, v[PRV(i)]), p, &dt->stats.pred);
+            int o = orient_c(P(dt, v[NXT(i)]), P(dt, v[PRV(i)]), p, &dt->stats.pred);
             if (o < 0) {
                 prev = t;
                 t = nb;
@@ -549,13 +569,77 @@ static size_t cavity_boundary(cvt_dt *dt, const cvt_idx *cav, size_t k,
     return m;
 }
 
+/* While shrink_cavity runs, bit 31 of a boundary edge's oe says that p was
+ * found to see the edge from inside (it stays so: the edge and p do not
+ * change); the edges that go and come (drop_from_boundary) move with their
+ * flag or come without one. */
+#define BND_SEEN 0x80000000u
+
+/* For the large cavities of shrink_cavity, where looking a triangle up
+ * in the cavity list and an edge up in the boundary, both by a linear
+ * scan, made shrinking quadratic (on 2e5 points on ten vertical lines,
+ * about 1900 cavities of 740 triangles on average, each shrunk about 450
+ * times: a third of the insertion), an index in dt->bnd after the room
+ * for 3k + 4 edges: an open-addressed table from each cavity triangle to
+ * its place in cav and the places in bnd of its boundary edges (by local
+ * edge index).  It only finds what the scans found; the order of work is
+ * unchanged. */
+enum { SHRINK_INDEX_MIN = 32, SHRINK_ENTRY = 5 }; /* key, place in cav, 3 edges */
+
+typedef struct shrink_index {
+    cvt_idx *tab;
+    size_t mask;
+} shrink_index;
+
+/* The table's size for a cavity of k triangles: a power of two at least
+ * 2k entries, 0 below SHRINK_INDEX_MIN; in boundary edges' room (4 words). */
+static size_t shrink_index_slots(size_t k)
+{
+    if (k < SHRINK_INDEX_MIN) return 0;
+    size_t h = 64;
+    while (h < 2 * k) h *= 2;
+    return h;
+}
+
+static cvt_idx *shrink_entry(const shrink_index *ix, cvt_idx t)
+{
+    size_t h = ((size_t)t * 2654435761u) & ix->mask;
+    for (;;) {
+        cvt_idx *e = ix->tab + SHRINK_ENTRY * h;
+        if (e[0] == t || e[0] == CVT_NONE) {
+            e[0] = t;
+            return e;
+        }
+        h = (h + 1) & ix->mask;
+    }
+}
+
+/* Notes that bnd[e] is the edge of the cavity triangle behind it (the one
+ * across from its outer triangle). */
+static void shrink_note_edge(const cvt_dt *dt, const shrink_index *ix, const bedge *bnd, size_t e)
+{
+    cvt_idx outer = bnd[e].outer;
+    cvt_idx in = dt->tri_adj[3 * (size_t)outer + (bnd[e].oe & 3u)];
+    shrink_entry(ix, in)[2 + back_index(dt, in, outer)] = (cvt_idx)e;
+}
+
+/* While shrink_cavity runs, bit 31 of a boundary edge's oe says that p was
+ * found to see the edge from inside (it stays so: the edge and p do not
+ * change); the edges that go and come (drop_from_boundary) move with their
+ * flag or come without one. */
+#define BND_SEEN 0x80000000u
+
 /* L-inf only: triangle t has just left the cavity (its mark cleared); the
  * boundary bnd[0..*m) loses t's edges to triangles outside and gains the
  * edges of the cavity triangles next to t, seen from their side.  There is
- * room: the boundary of a cavity of k triangles has at most 3k edges. */
-static void drop_from_boundary(cvt_dt *dt, cvt_idx t, bedge *bnd, size_t *m)
+ * room: the boundary of a cavity of k triangles has at most 3k edges.
+ * Returns the lowest place in bnd it wrote, or *m on return if none.  ix:
+ * the index, or NULL. */
+static size_t drop_from_boundary(cvt_dt *dt, cvt_idx t, bedge *bnd, size_t *m,
+                                 const shrink_index *ix)
 {
     const cvt_idx *adj = dt->tri_adj + 3 * (size_t)t;
+    size_t low = SIZE_MAX;
     for (int j = 0; j < 3; j++) {
         cvt_idx nb = adj[j];
         if (marked(dt, nb)) {
@@ -565,16 +649,30 @@ static void drop_from_boundary(cvt_dt *dt, cvt_idx t, bedge *bnd, size_t *m)
             bnd[*m].v = w[PRV(jj)] & ~MARK;
             bnd[*m].outer = t;
             bnd[*m].oe = (cvt_idx)j;
+            if (ix) shrink_entry(ix, nb)[2 + jj] = (cvt_idx)*m;
+            low = *m < low ? *m : low;
             (*m)++;
             continue;
         }
-        for (size_t e = 0; e < *m; e++) {
-            if (bnd[e].outer == nb && dt->tri_adj[3 * (size_t)nb + bnd[e].oe] == t) {
-                bnd[e] = bnd[--*m];
-                break;
+        /* the edge between t and nb, seen from nb (the first such one) */
+        size_t e = *m;
+        if (ix) {
+            e = shrink_entry(ix, t)[2 + j];
+        } else {
+            for (e = 0; e < *m; e++)
+                if (bnd[e].outer == nb &&
+                    dt->tri_adj[3 * (size_t)nb + (bnd[e].oe & ~BND_SEEN)] == t)
+                    break;
+        }
+        if (e < *m) {
+            bnd[e] = bnd[--*m];
+            if (e < *m) {
+                if (ix) shrink_note_edge(dt, ix, bnd, e);
+                low = e < low ? e : low;
             }
         }
     }
+    return low < *m ? low : *m;
 }
 
 /* L-inf only: shrinks the cavity until p sees every boundary edge from inside
@@ -640,37 +738,65 @@ static size_t shrink_cavity(cvt_dt *dt, cvt_idx ip, cvt_idx *cav, size_t k,
     }
     int all_seen = 0; /* p sees every finite edge of bnd */
     int ghost_edge = 0; /* and some edge of bnd is not finite */
+    /* the index, for a large cavity (insert_point made room for it) */
+    shrink_index ixs, *ix = NULL;
+    size_t slots = shrink_index_slots(k);
+    if (slots) {
+        ixs.tab = (cvt_idx *)(void *)(bnd + 3 * k + 4);
+        ixs.mask = slots - 1;
+        ix = &ixs;
+        for (size_t q = 0; q < SHRINK_ENTRY * slots; q++) ixs.tab[q] = CVT_NONE;
+        for (size_t c = 0; c < k; c++) shrink_entry(ix, cav[c])[1] = (cvt_idx)c;
+        for (size_t e = 0; e < *m; e++) shrink_note_edge(dt, ix, bnd, e);
+    }
+    /* Each pass takes out the cavity triangle behind the first hidden edge
+     * of bnd.  An edge seen from inside carries BND_SEEN, so that it is not
+     * tested again (with points on lines, cavities are shrunk about 8
+     * times a point, and testing every edge at every pass was a third of
+     * the insertion), and a pass starts at the lowest place that changed
+     * since the last one (`from`): the edges before it are seen or
+     * infinite, as they were.  The passes are the same as when each one
+     * tested the edges from the first. */
+    size_t from = 0;
     for (;;) {
         int removed = 0, hidden = 0;
-        ghost_edge = 0;
-        for (size_t e = 0; e < *m && !removed; e++) {
-            if (bnd[e].u == inf || bnd[e].v == inf) {
-                ghost_edge = 1;
+        size_t e = from;
+        for (; e < *m; e++) {
+            if (bnd[e].oe & BND_SEEN) continue;
+            if (bnd[e].u == inf || bnd[e].v == inf) continue;
+            if (orient_c(P(dt, bnd[e].u), P(dt, bnd[e].v), p, &dt->stats.pred) > 0) {
+                bnd[e].oe |= BND_SEEN;
                 continue;
             }
-            if (cvt_orient2d(P(dt, bnd[e].u), P(dt, bnd[e].v), p,
-                             &dt->stats.pred) > 0)
-                continue;
             hidden = 1;
             /* the cavity triangle behind this edge goes */
             cvt_idx t = dt->tri_adj[3 * (size_t)bnd[e].outer + bnd[e].oe];
-            for (size_t c = keep + 1; c < k; c++) {
-                if (cav[c] == t) {
-                    clear_mark(dt, t);
-                    cav[c] = cav[--k];
-                    removed = 1;
-                    break;
-                }
+            size_t c = keep + 1;
+            if (ix) {
+                c = shrink_entry(ix, t)[1];
+                c = c > keep ? c : k;
+            } else {
+                while (c < k && cav[c] != t) c++;
             }
-            if (!removed) break; /* a kept triangle: give up below */
+            if (c >= k) break; /* a kept triangle: give up below */
+            clear_mark(dt, t);
+            cav[c] = cav[--k];
+            if (ix && c < k) shrink_entry(ix, cav[c])[1] = (cvt_idx)c;
+            removed = 1;
             note_held(dt, t, p, held, nh);
-            drop_from_boundary(dt, t, bnd, m);
+            size_t low = drop_from_boundary(dt, t, bnd, m, ix);
+            from = low < e ? low : e;
+            break;
         }
         if (!removed) {
             all_seen = !hidden;
             break;
         }
         dt->stats.cavity_shrinks++;
+    }
+    for (size_t e = 0; e < *m; e++) {
+        bnd[e].oe &= ~BND_SEEN;
+        ghost_edge |= bnd[e].u == inf || bnd[e].v == inf;
     }
     /* A disk with every vertex on the boundary has k + 2 boundary edges and
      * each boundary vertex starts exactly one of them.  When p sees every
@@ -689,7 +815,7 @@ static size_t shrink_cavity(cvt_dt *dt, cvt_idx ip, cvt_idx *cav, size_t k,
     }
     for (size_t e = 0; ok && !all_seen && e < *m; e++) {
         if (bnd[e].u == inf || bnd[e].v == inf) continue;
-        if (cvt_orient2d(P(dt, bnd[e].u), P(dt, bnd[e].v), p, &dt->stats.pred) <= 0)
+        if (orient_c(P(dt, bnd[e].u), P(dt, bnd[e].v), p, &dt->stats.pred) <= 0)
             ok = 0;
     }
     if (ok) return k;
@@ -1029,7 +1155,8 @@ static cvt_status insert_point(cvt_dt *dt, cvt_idx ip, cvt_idx *hint,
     st = dt->stack;
     bnd = (bedge *)(void *)dt->bnd;
     if (dt->norm == CVT_NORM_LINF) {
-        CVT_TRY(reserve_bnd(dt, 3 * k + 4));
+        /* the edges a shrunk cavity can have, and shrink_cavity's index */
+        CVT_TRY(reserve_bnd(dt, 3 * k + 4 + (SHRINK_ENTRY * shrink_index_slots(k) + 3) / 4));
         bnd = (bedge *)(void *)dt->bnd;
         k = shrink_cavity(dt, ip, st, k, keep, bnd, &m, held, &nheld);
     }
@@ -1208,7 +1335,7 @@ static cvt_status validate(const double *xy, size_t n, double box[4])
     return CVT_OK;
 }
 
-static cvt_status linf_flips(cvt_dt *dt);
+static cvt_status linf_flips(cvt_dt *dt, int fresh);
 
 /* Back from insertion numbering to the caller's: vertex ids in the
  * triangles, the duplicate map, and one triangle per vertex. */
@@ -1281,8 +1408,9 @@ static cvt_status close_gap(cvt_dt *dt)
     return CVT_OK;
 }
 
-/* Inserts every point in dt->order (already set). */
-static cvt_status insert_all(cvt_dt *dt)
+/* Inserts every point in dt->order (already set).  fresh: a build, not a
+ * rebuild (see linf_coords). */
+static cvt_status insert_all(cvt_dt *dt, int fresh)
 {
     size_t n = dt->n_points;
     double t0 = cvt_now();
@@ -1330,7 +1458,7 @@ static cvt_status insert_all(cvt_dt *dt)
     compact(dt, 0);
     /* on the insertion copy, whose Hilbert order keeps a triangle's points
      * close in memory (the caller's order need not) */
-    if (dt->norm == CVT_NORM_LINF) CVT_TRY(linf_flips(dt));
+    if (dt->norm == CVT_NORM_LINF) CVT_TRY(linf_flips(dt, fresh));
     to_caller_ids(dt);
     /* from now on ipts holds the positions this triangulation is valid for:
      * a rebuild takes vertices out at those positions */
@@ -1366,7 +1494,7 @@ cvt_status cvt_dt_build(cvt_dt *dt, const double *xy, size_t n)
     double t0 = cvt_now();
     hilbert_sort(dt, n, box[0], box[1], box[2], box[3]);
     dt->stats.t_sort = cvt_now() - t0;
-    return insert_all(dt);
+    return insert_all(dt, 1);
 }
 
 /* ------------------------------------------------------------------ */
@@ -1539,6 +1667,13 @@ enum { LINF_COUNT = 0x1f, LINF_CAND = 0x20, LINF_MARK = 0x40, LINF_SEEN = 0x80 }
 typedef struct linf_flip_state {
     size_t nt, budget, marks;
     uint8_t *nflip;
+    int fresh; /* a build: linf_coords may allocate */
+    /* the distinct x (axis 0) and y (axis 1) coordinates of the points,
+     * ascending, once made (NULL before; see linf_coords), and the
+     * triangles the searches have visited so far */
+    const double *crd[2];
+    size_t ncrd[2], looked;
+    int crd_tried;
 } linf_flip_state;
 
 /* Slot t may hold a point strictly inside its conflict region that no flip
@@ -1638,13 +1773,14 @@ static cvt_status linf_lawson(cvt_dt *dt, linf_flip_state *fs, size_t top)
 static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs);
 static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs);
 
-static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
+static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt, int fresh)
 {
     size_t nt = dt->n_tri;
     CVT_TRY(reserve_stack(dt, 2 * 1024));
     /* flips per slot, one byte each, in first_of: free once insertion is
      * over, and its 4 (n + 1) bytes hold the 2n - 2 triangles at most */
-    linf_flip_state fs = {nt, 20 * nt + 1000, 0, (uint8_t *)(void *)dt->first_of};
+    linf_flip_state fs = {nt,     20 * nt + 1000, 0, (uint8_t *)(void *)dt->first_of,
+                          fresh,  {NULL, NULL},   {0, 0}, 0, 0};
     CVT_ASSERT(nt <= 4 * ((size_t)dt->n_points + 1));
     memset(fs.nflip, 0, nt);
     /* Every edge side is a seed, taken from the last slot down, and the
@@ -1688,6 +1824,116 @@ static __attribute__((noinline)) cvt_status linf_flips(cvt_dt *dt)
     return CVT_OK;
 }
 
+/* The distinct coordinates of the points along each axis, sorted, for
+ * the searches of linf_inside and linf_holds_pts.  A search there costs the triangles that meet the
+ * region's box, and on points on a few lines that is most of the pass: on
+ * 2e5 points on ten vertical lines nearly every candidate is a flat sliver
+ * across the strip between two neighbouring lines, whose box spans a run of
+ * hundreds of points on each line, and every one of them was good, with
+ * nothing strictly inside the box at all (the 43172 searches spent the
+ * whole work bound, 1.2e8, and left 2.4e5 candidates unlooked at), and
+ * the global pass's bounded searches (linf_inside) took a seventh of the
+ * build once that was gone.  So once the searches have visited 4
+ * triangles a finite one (a few triangle visits a point cost about what
+ * the sort does; uniform points never come near), the coordinates are sorted, into dt->bnd, the cavity boundary's
+ * scratch, which is free after insertion.  Only a build may grow it there:
+ * a rebuild (in the Lloyd loop, which does not allocate) uses the room a
+ * build of the same structure left, or does without.  Either way the
+ * answers are the same; only the work charged differs. */
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static cvt_status linf_coords(cvt_dt *dt, linf_flip_state *fs)
+{
+    size_t n = dt->n_points;
+    fs->crd_tried = 1;
+    if (n > (SIZE_MAX / sizeof(cvt_idx) - 64) / 4) return CVT_OK;
+    size_t need = 4 * n + 64; /* two arrays of n doubles, in cvt_idx words */
+    if (need > dt->cap_bnd) {
+        if (!fs->fresh) return CVT_OK;
+        CVT_TRY(cvt_grow(dt->alloc, (void **)&dt->bnd, &dt->cap_bnd, need, sizeof(cvt_idx)));
+    }
+    double *c = (double *)(void *)dt->bnd;
+    for (int ax = 0; ax < 2; ax++) {
+        double *v = c + (size_t)ax * n;
+        for (size_t i = 0; i < n; i++) v[i] = P(dt, (cvt_idx)i)[ax];
+        qsort(v, n, sizeof *v, cmp_double);
+        size_t m = 0;
+        for (size_t i = 0; i < n; i++)
+            if (m == 0 || v[i] != v[m - 1]) v[m++] = v[i];
+        fs->crd[ax] = v;
+        fs->ncrd[ax] = m;
+    }
+    return CVT_OK;
+}
+
+/* Does some coordinate v[0..n) (ascending) lie strictly between lo and
+ * hi? */
+static int coord_between(const double *v, size_t n, double lo, double hi)
+{
+    size_t a = 0, b = n; /* the first v[i] > lo is in [a, b] */
+    while (a < b) {
+        size_t m = a + (b - a) / 2;
+        if (v[m] > lo) b = m;
+        else a = m + 1;
+    }
+    return a < n && v[a] < hi;
+}
+
+/* The box of the conflict region of (a, b, c) as the searches take it
+ * (see linf_holds_pts): box = {x0, x1, y0, y1}, the sides that lie on the
+ * side lines of the bounding box exact, a rounded one moved out by a
+ * margin that covers its rounding, so that every point strictly inside the
+ * region lies strictly inside the box.  Returns 0 when the triple has no
+ * circumsquare (box untouched). */
+static int linf_search_box(const double *pa, const double *pb, const double *pc, double box[4])
+{
+    double r[4];
+    int rounded;
+    if (cvt_insquare_region(pa, pb, pc, r, &rounded) == 0) return 0;
+    double tol = 0x1p-40 * (fabs(r[0]) + fabs(r[1]) + fabs(r[2]) + fabs(r[3]));
+    box[0] = r[0] - (rounded & 1 ? tol : 0.0), box[1] = r[1] + (rounded & 2 ? tol : 0.0);
+    box[2] = r[2] - (rounded & 4 ? tol : 0.0), box[3] = r[3] + (rounded & 8 ? tol : 0.0);
+    return 1;
+}
+
+/* With the coordinates made: 1 when no point lies strictly inside box =
+ * {x0, x1, y0, y1}, because none has its x strictly between x0 and x1 or
+ * none its y strictly between y0 and y1. */
+static int linf_box_empty(const linf_flip_state *fs, const double box[4])
+{
+    return fs->crd[0] && (!coord_between(fs->crd[0], fs->ncrd[0], box[0], box[1]) ||
+                          !coord_between(fs->crd[1], fs->ncrd[1], box[2], box[3]));
+}
+
+/* With the coordinates made: 1 when no point lies strictly inside the
+ * conflict region of (a, b, c), or the triple has no circumsquare.  The
+ * region lies in linf_search_box's box (and a point strictly inside it
+ * strictly inside the box), so an empty box proves it: on the strip
+ * between two neighbouring lines x = x1 and x = x2 (no point with x1 < x <
+ * x2), a sliding triple's region is its bounding box [x1, x2] x [ymin,
+ * ymax], exact, and nothing is strictly inside; a unique square grown across
+ * the strip reaches over a line, and is searched as before. */
+static int linf_region_empty(const linf_flip_state *fs, const double *pa, const double *pb,
+                             const double *pc)
+{
+    if (!fs->crd[0]) return 0;
+    double box[4];
+    if (!linf_search_box(pa, pb, pc, box)) return 1;
+    return linf_box_empty(fs, box);
+}
+
+/* Makes the coordinates when the searches have done enough work for it
+ * (see linf_coords). */
+static inline cvt_status linf_coords_due(cvt_dt *dt, linf_flip_state *fs)
+{
+    if (fs->crd_tried || fs->looked < 4 * fs->nt) return CVT_OK;
+    return linf_coords(dt, fs);
+}
+
 /* A vertex strictly inside the conflict region of the finite triangle t
  * (cvt_insquare_strict), looked for among the triangles near t whose edges
  * reach into the region's box, or CVT_NONE.  Triples without a
@@ -1698,13 +1944,14 @@ enum { LINF_NEAR = 64 };
 static inline double min_d(double a, double b) { return a < b ? a : b; }
 static inline double max_d(double a, double b) { return a > b ? a : b; }
 
-static cvt_idx linf_inside(cvt_dt *dt, linf_flip_state *fs, cvt_idx t)
+static cvt_status linf_inside(cvt_dt *dt, linf_flip_state *fs, cvt_idx t, cvt_idx *pfound)
 {
     const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
     const double *pa = P(dt, v[0]), *pb = P(dt, v[1]), *pc = P(dt, v[2]);
     double cx, cy, h, lx, ly;
+    *pfound = CVT_NONE;
     int kind = cvt_linf_circumsquare(pa, pb, pc, &cx, &cy, &h);
-    if (kind == 0) return CVT_NONE;
+    if (kind == 0) return CVT_OK;
     if (kind == 1) {
         lx = ly = h;
     } else { /* sliding: the common rectangle, the bounding box */
@@ -1719,6 +1966,10 @@ static cvt_idx linf_inside(cvt_dt *dt, linf_flip_state *fs, cvt_idx t)
      * the rounded box */
     double x0 = cx - lx, x1 = cx + lx, y0 = cy - ly, y1 = cy + ly;
     double tol = 0x1p-40 * (fabs(cx) + fabs(cy) + h);
+    /* what the search returns is strictly inside the region: none when
+     * no point can be (see linf_region_empty) */
+    CVT_TRY(linf_coords_due(dt, fs));
+    if (linf_region_empty(fs, pa, pb, pc)) return CVT_OK;
     cvt_idx seen[LINF_NEAR], found = CVT_NONE;
     uint8_t *nflip = fs->nflip;
     size_t ns = 0, nt = fs->nt;
@@ -1753,7 +2004,9 @@ static cvt_idx linf_inside(cvt_dt *dt, linf_flip_state *fs, cvt_idx t)
         }
     }
     for (size_t k = 0; k < ns; k++) nflip[seen[k]] &= (uint8_t)~LINF_SEEN;
-    return found;
+    fs->looked += ns;
+    *pfound = found;
+    return CVT_OK;
 }
 
 /* Brings vertex q, strictly inside the conflict region of t, next to t's
@@ -1840,7 +2093,8 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
                 tie = cvt_insquare_filter_box(p0, p1, p2, box, P(dt, d)) >= 0;
             }
             if (!tie) continue;
-            cvt_idx q = linf_inside(dt, fs, (cvt_idx)t);
+            cvt_idx q;
+            CVT_TRY(linf_inside(dt, fs, (cvt_idx)t, &q));
             if (q == CVT_NONE) continue;
             size_t top = 0;
             CVT_TRY(linf_reach(dt, fs, (cvt_idx)t, q, &top));
@@ -1899,7 +2153,11 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
  * compared) is bounded by LINF_VISITS a finite triangle plus
  * LINF_VISITS_MIN: without a bound, 2e5 points on ten vertical lines took
  * minutes (searches over long slivers' squares, forced edges walked across
- * strips) where the build alone takes about 2 s; with it, about 8 s.  The
+ * strips) where the build alone takes about 2 s; with it, about 8 s, all
+ * of the bound spent (since the searches skip boxes that no coordinate
+ * reaches into, linf_coords, the pass ends there with its list empty after
+ * 2.4e5 units, and none of the 160 sets of lines at shared coordinates
+ * of the stress test's kind, seeds 21 to 100, runs out of it).  The
  * constant parts are what the hardest of the stress sets needs, so small
  * sets are settled fully: lines at shared coordinates, seed 63 turned
  * (4200 points), tries about 1.8e6 flips in 2e8 units of work; with 1e5
@@ -1914,7 +2172,8 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
 /* and, below LINF_SMALL finite triangles, LINF_VISITS_SMALL for each one
  * short of it: small sets get about three times LINF_VISITS_MIN, sets of
  * 1e5 points and more no more than before (2e5 points on ten vertical
- * lines, which spend it all, took 11 s with 3e8 for all instead of 6.4 s) */
+ * lines, which spent it all before linf_coords, took 11 s with 3e8 for all
+ * instead of 6.4 s) */
 enum { LINF_SMALL = 200000, LINF_VISITS_SMALL = 1000 };
 enum { LINF_DEPTH = 3, LINF_EFFORT = 64, LINF_EFFORT_MIN = 2000000 };
 
@@ -1958,14 +2217,21 @@ static cvt_status linf_holds_pts(cvt_dt *dt, linf_settle_state *ss, cvt_idx a, c
 {
     const double *pa = P(dt, a), *pb = P(dt, b), *pc = P(dt, c);
     double box[4];
-    int rounded;
     *holds = -1;
-    if (cvt_insquare_region(pa, pb, pc, box, &rounded) == 0) return CVT_OK;
+    if (!linf_search_box(pa, pb, pc, box)) return CVT_OK;
     *holds = 0;
-    /* exact sides as they are, a rounded one with a margin */
-    double tol = 0x1p-40 * (fabs(box[0]) + fabs(box[1]) + fabs(box[2]) + fabs(box[3]));
-    double x0 = box[0] - (rounded & 1 ? tol : 0.0), x1 = box[1] + (rounded & 2 ? tol : 0.0);
-    double y0 = box[2] - (rounded & 4 ? tol : 0.0), y1 = box[3] + (rounded & 8 ? tol : 0.0);
+    double x0 = box[0], x1 = box[1], y0 = box[2], y1 = box[3];
+    /* The search below tests only the vertices u with x0 < ux < x1 and
+     * y0 < uy < y1.  When no point has its x (or its y) strictly between
+     * those bounds, it tests none and finds nothing: the answer, 0, is
+     * known without it (every vertex is a point, cur[0..n_points) read
+     * through P, which linf_coords sorted). */
+    linf_flip_state *fs = ss->fs;
+    CVT_TRY(linf_coords_due(dt, fs));
+    if (fs->crd[0]) {
+        if (!linf_visit(ss)) return CVT_OK;
+        if (linf_box_empty(fs, box)) return CVT_OK;
+    }
     uint8_t *nflip = ss->fs->nflip;
     size_t nt = ss->fs->nt, base = ss->work, end = base;
     if (end + 1 > dt->cap_stack) CVT_TRY(reserve_stack(dt, 2 * dt->cap_stack + 64));
@@ -1998,6 +2264,7 @@ static cvt_status linf_holds_pts(cvt_dt *dt, linf_settle_state *ss, cvt_idx a, c
         }
     }
     for (size_t k = base; k < end; k++) nflip[dt->stack[k]] &= (uint8_t)~LINF_SEEN;
+    fs->looked += end - base;
     return CVT_OK;
 }
 
@@ -2616,7 +2883,7 @@ cvt_status cvt_dt_rebuild(cvt_dt *dt, const double *xy)
         double t0 = cvt_now();
         int done = 0;
         CVT_TRY(repair_moved(dt, &done));
-        if (done && dt->norm == CVT_NORM_LINF) CVT_TRY(linf_flips(dt));
+        if (done && dt->norm == CVT_NORM_LINF) CVT_TRY(linf_flips(dt, 0));
         dt->stats.t_repair = cvt_now() - t0;
         if (done) {
             memcpy(dt->ipts, xy, 2 * n * sizeof *dt->ipts);
@@ -2629,7 +2896,7 @@ cvt_status cvt_dt_rebuild(cvt_dt *dt, const double *xy)
         dt->stats.n_reinserted = 0;
         dt->stats.n_duplicates = 0;
     }
-    return insert_all(dt);
+    return insert_all(dt, 0);
 }
 
 /* ------------------------------------------------------------------ */
