@@ -2175,6 +2175,24 @@ static void walk_fans(const builder *B, const cvt_idx *ids, size_t k, fan *restr
     for (size_t q = 0; q < k; q++) F[q].m = mm[q];
 }
 
+/* The grid's slot q as a candidate of the certificate of the cell of g
+ * (polygon *a, ring c->fan[0..m), octagon *o, danger box box relative to
+ * g): skipped outside the box (which shrinks as the polygon does) and when
+ * on the ring or g itself (nearly all of them: the ring's vertices lie on
+ * the dual polygon's squares), else cut by. */
+static inline cvt_status candidate(builder *B, poly *a, poly *b, const double *g, size_t q,
+                                   size_t m, octagon *o, double box[4])
+{
+    const grid *gr = &B->gr;
+    double dx = gr->xy[2 * q] - g[0], dy = gr->xy[2 * q + 1] - g[1];
+    if (dx < box[0] || dx > box[1] || dy < box[2] || dy > box[3]) return CVT_OK;
+    if (in_list(B->c->fan, m, gr->id[q])) return CVT_OK;
+    int cut;
+    CVT_TRY(cut_by(B, a, b, g, gr->xy + 2 * q, o, &cut));
+    if (cut) octagon_of(a, o), danger_box(o, 4 * B->tol, box);
+    return CVT_OK;
+}
+
 /* The cell of generator i (stamp s: its place in the order cells are made,
  * plus one), appended to c->vx, c->vy at *cur.
  *
@@ -2251,7 +2269,6 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur, const 
         CVT_TRY(cvt_cells_reserve_scratch(c, ms));
     poly a, b;
     CVT_TRY(halves(c, &a, &b));
-    int cut;
     octagon o;
     double box[4];
     B->neb = 0, B->oct_ok = 0;
@@ -2289,14 +2306,8 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur, const 
          * long strips): its buckets, one point after the other */
         for (size_t y = by0; y <= by1 && a.n; y++) {
             size_t q1 = gr->start[y * gr->nx + bx1 + 1];
-            for (size_t q = gr->start[y * gr->nx + bx0]; q < q1 && a.n; q++) {
-                double dx = gr->xy[2 * q] - gx, dy = gr->xy[2 * q + 1] - gy;
-                if (dx < box[0] || dx > box[1] || dy < box[2] || dy > box[3]) continue;
-                cvt_idx j = gr->id[q];
-                if (in_list(c->fan, m, j)) continue;
-                CVT_TRY(cut_by(B, &a, &b, g, gr->xy + 2 * q, &o, &cut));
-                if (cut) octagon_of(&a, &o), danger_box(&o, 4 * tol, box);
-            }
+            for (size_t q = gr->start[y * gr->nx + bx0]; q < q1 && a.n; q++)
+                CVT_TRY(candidate(B, &a, &b, g, q, m, &o, box));
         }
     } else {
         /* the points in the box first, without branches (about half the
@@ -2312,17 +2323,7 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur, const 
                 nc += (dx >= box[0]) & (dx <= box[1]) & (dy >= box[2]) & (dy <= box[3]);
             }
         }
-        for (size_t e = 0; e < nc && a.n; e++) {
-            size_t q = cand[e];
-            double dx = gr->xy[2 * q] - gx, dy = gr->xy[2 * q + 1] - gy;
-            if (dx < box[0] || dx > box[1] || dy < box[2] || dy > box[3]) continue;
-            /* the ring and i (nearly all the candidates: the ring's
-             * vertices lie on the dual polygon's squares) first */
-            cvt_idx j = gr->id[q];
-            if (in_list(c->fan, m, j)) continue;
-            CVT_TRY(cut_by(B, &a, &b, g, gr->xy + 2 * q, &o, &cut));
-            if (cut) octagon_of(&a, &o), danger_box(&o, 4 * tol, box);
-        }
+        for (size_t e = 0; e < nc && a.n; e++) CVT_TRY(candidate(B, &a, &b, g, cand[e], m, &o, box));
     }
 
 done:

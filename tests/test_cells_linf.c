@@ -450,6 +450,34 @@ static int in_cell(const double *x, const double *y, size_t n, double px, double
     return in;
 }
 
+/* The box of the n points xy grown by a tenth of its larger side, into
+ * dom (initialised here). */
+static void padded_box(const double *xy, size_t n, cvt_domain *dom)
+{
+    double x0 = xy[0], x1 = xy[0], y0 = xy[1], y1 = xy[1];
+    for (size_t i = 0; i < n; i++) {
+        x0 = fmin(x0, xy[2 * i]), x1 = fmax(x1, xy[2 * i]);
+        y0 = fmin(y0, xy[2 * i + 1]), y1 = fmax(y1, xy[2 * i + 1]);
+    }
+    double pad = 0.1 * fmax(x1 - x0, y1 - y0);
+    cvt_domain_init(dom, NULL);
+    CHECK_OK(cvt_domain_box(dom, x0 - pad, y0 - pad, x1 + pad, y1 + pad));
+}
+
+/* n points (i, pi(i)) for a random permutation pi of 0 .. n - 1: integer
+ * points, no two sharing a coordinate. */
+static void permutation_points(double *xy, size_t n, cvt_rng *r)
+{
+    size_t *perm = malloc(n * sizeof *perm);
+    for (size_t i = 0; i < n; i++) perm[i] = i;
+    for (size_t i = n - 1; i > 0; i--) {
+        size_t j = (size_t)(cvt_rng_next(r) % (i + 1)), q = perm[i];
+        perm[i] = perm[j], perm[j] = q;
+    }
+    for (size_t i = 0; i < n; i++) xy[2 * i] = (double)i, xy[2 * i + 1] = (double)perm[i];
+    free(perm);
+}
+
 /* The L-inf cells of xy (n points, in dom) from the triangulation dt,
  * whatever its norm: a valid triangulation is all the construction needs
  * (cvt_cells_linf.c), though only an L-inf Delaunay one lets most cells
@@ -526,15 +554,8 @@ static void test_cells_any_triangulation(void)
     for (size_t k = 0; k < nf; k++) {
         size_t n = f[k].n;
         const double *xy = f[k].xy;
-        double x0 = xy[0], x1 = xy[0], y0 = xy[1], y1 = xy[1];
-        for (size_t i = 0; i < n; i++) {
-            x0 = fmin(x0, xy[2 * i]), x1 = fmax(x1, xy[2 * i]);
-            y0 = fmin(y0, xy[2 * i + 1]), y1 = fmax(y1, xy[2 * i + 1]);
-        }
-        double pad = 0.1 * fmax(x1 - x0, y1 - y0);
         cvt_domain dom;
-        cvt_domain_init(&dom, NULL);
-        CHECK_OK(cvt_domain_box(&dom, x0 - pad, y0 - pad, x1 + pad, y1 + pad));
+        padded_box(xy, n, &dom);
         cvt_dt dl, d2;
         cvt_cells cl, c2;
         cvt_dt_init(&dl, CVT_NORM_LINF, NULL);
@@ -782,16 +803,9 @@ static void test_certificate(void)
          * fourth points on them everywhere */
         size_t n = 400;
         f[nf].n = n, f[nf].xy = malloc(2 * n * sizeof(double));
-        size_t *perm = malloc(n * sizeof *perm);
         cvt_rng r;
         cvt_rng_seed(&r, 94);
-        for (size_t i = 0; i < n; i++) perm[i] = i;
-        for (size_t i = n - 1; i > 0; i--) {
-            size_t j = (size_t)(cvt_rng_next(&r) % (i + 1)), q = perm[i];
-            perm[i] = perm[j], perm[j] = q;
-        }
-        for (size_t i = 0; i < n; i++) f[nf].xy[2 * i] = (double)i, f[nf].xy[2 * i + 1] = (double)perm[i];
-        free(perm);
+        permutation_points(f[nf].xy, n, &r);
         snprintf(f[nf].name, sizeof f[nf].name, "permutation points %zu", n);
         nf++;
     }
@@ -808,15 +822,8 @@ static void test_certificate(void)
     for (size_t k = 0; k < nf; k++) {
         const size_t n = f[k].n;
         const double *xy = f[k].xy;
-        double x0 = xy[0], x1 = xy[0], y0 = xy[1], y1 = xy[1];
-        for (size_t i = 0; i < n; i++) {
-            x0 = fmin(x0, xy[2 * i]), x1 = fmax(x1, xy[2 * i]);
-            y0 = fmin(y0, xy[2 * i + 1]), y1 = fmax(y1, xy[2 * i + 1]);
-        }
-        double pad = 0.1 * fmax(x1 - x0, y1 - y0);
         cvt_domain dom;
-        cvt_domain_init(&dom, NULL);
-        CHECK_OK(cvt_domain_box(&dom, x0 - pad, y0 - pad, x1 + pad, y1 + pad));
+        padded_box(xy, n, &dom);
         for (int norm = 0; norm < 2; norm++) {
             if (k == flipped_set && norm == 1) continue;
             cvt_dt dt;
@@ -918,14 +925,7 @@ static void test_certificate_one_flip(void)
         if (set == 0) {
             for (size_t i = 0; i < 2 * n; i++) xy[i] = cvt_rng_uniform(&r);
         } else {
-            size_t *perm = malloc(n * sizeof *perm);
-            for (size_t i = 0; i < n; i++) perm[i] = i;
-            for (size_t i = n - 1; i > 0; i--) {
-                size_t j = (size_t)(cvt_rng_next(&r) % (i + 1)), q = perm[i];
-                perm[i] = perm[j], perm[j] = q;
-            }
-            for (size_t i = 0; i < n; i++) xy[2 * i] = (double)i, xy[2 * i + 1] = (double)perm[i];
-            free(perm);
+            permutation_points(xy, n, &r);
         }
         const char *name = set ? "permutation points 300" : "random 300";
         double hi = set ? (double)n : 1.0;
