@@ -42,9 +42,9 @@
  * Delaunay triangulation: when every triangle of the fan has a unique
  * circumsquare that holds no generator but its own three (made for every
  * triangle first, with its centre, for the three cells that read it:
- * proved for whole regions at once by a local certificate, certify, where
- * the generators are irregular, else by a scan of the grid each,
- * tri_square), the fan's polygon needs only its own checks (dual_poly):
+ * proved for whole regions at once by a local certificate, certify, with
+ * a scan of the grid, tri_square, only where it fails or gives up), the
+ * fan's polygon needs only its own checks (dual_poly):
  * the squares' emptiness stands for both inside_all's ring test and the
  * certificate.
  * The fans are walked four at a time ahead of their cells (walk_fans).
@@ -885,7 +885,6 @@ typedef struct builder {
     uint32_t *ckey;  /* n_tri: a certified triangle's vertex 0's coarse cell */
     uint32_t *vcell; /* n_points: each generator's coarse cell */
     double cside; /* a coarse cell's shorter side, less a little */
-    double empty; /* the fraction of empty buckets (build_grid) */
     unsigned char *cert_out; /* NULL, or the test hook's (cvt_cells_linf_certified) */
 } builder;
 
@@ -895,9 +894,6 @@ enum { TRI_BAD = 1, TRI_GOOD = 2, TRI_NEAR = 4, TRI_CERT = 8 /* inside certify o
 /* The certificate's coarse cells: 2^CERT_SHIFT buckets a side. */
 enum { CERT_SHIFT = 3 };
 
-/* The fraction of empty grid buckets above which the triangles' states
- * come from the certificate rather than a scan each (build_in_order). */
-#define CERT_EMPTY 0.2
 
 /* Grid bucket counts above this send the certificate to the flood, when
  * they are also above GRID_CROWDED points a bucket the box spans (a
@@ -958,9 +954,7 @@ static cvt_status build_grid(builder *B, uint32_t **count)
         B->vcell[i] = (uint32_t)((by >> CERT_SHIFT) * B->cnx + (bx >> CERT_SHIFT));
         st[b + 1]++;
     }
-    size_t empty = 0;
-    for (size_t b = 0; b < nbk; b++) empty += st[b + 1] == 0, st[b + 1] += st[b];
-    B->empty = (double)empty / (double)nbk;
+    for (size_t b = 0; b < nbk; b++) st[b + 1] += st[b];
     /* place with st[b] as the cursor, in insertion order (nearby points
      * land near each other inside a bucket), then shift back; the bucket
      * numbers move to count[] first, since id[] is overwritten */
@@ -2423,11 +2417,11 @@ static cvt_status build_in_order(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, 16 * n + 64));
     /* every triangle's state and centre, in triangle order (the slots
      * were filled in insertion order, so neighbours mostly are near): by
-     * the certificate where the generators are irregular, as random points
-     * are (37% of the buckets empty), where the scans would cost more (more
-     * points a square, rows of varying length); by the scans where they
-     * are regular, as the Lloyd engine's soon are (few empty buckets) */
-    if (!(B.empty > CERT_EMPTY && certify(&B))) {
+     * the certificate, or where it gives up (ties everywhere) by a scan of
+     * each square.  The certificate costs about what the scans cost on a
+     * jittered grid, 7% less a cell in Lloyd runs, 10% less on random
+     * points (whose rows of varying length the scans mispredict) */
+    if (!certify(&B)) {
         enum { TRI_AHEAD = 8 };
         const size_t nt = dt->n_tri;
         for (size_t t = 0; t < nt; t++) {
