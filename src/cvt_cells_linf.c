@@ -1750,7 +1750,7 @@ static inline void mark_failing(builder *B, const double *p, const double *q)
 
 /* Every triangle's state and centre (tstate, tc) by a local certificate,
  * with scans (tri_square) only near the edges it fails on; 0 when it gives
- * up (ties everywhere), and the caller scans every triangle.
+ * up (ties everywhere), and the caller scans the rest.
  *
  * Lemma.  Let every finite triangle t of a triangulation of the points
  * have a closed axis-parallel square S(t) with its three vertices on the
@@ -1797,7 +1797,7 @@ static inline void mark_failing(builder *B, const double *p, const double *q)
  * triangulation of points in general position only a few edges near the
  * hull fail (triples there often have no circumsquare), so nearly every
  * triangle is TRI_GOOD without a scan. */
-static int certify(builder *B)
+static int certify(builder *B, size_t *stop)
 {
     const cvt_dt *dt = B->dt;
     const double *xy = dt->xy;
@@ -1810,14 +1810,20 @@ static int certify(builder *B)
     static const double far[2] = {INFINITY, INFINITY};
     enum { TRI_AHEAD = 8 };
     /* ties everywhere (points on lines, on a lattice) fail most edges:
-     * past this many marks the certificate gives up */
-    const size_t give_up = nt / 4 + 64;
+     * past a mark for every other triangle the certificate gives up, at
+     * *stop (the triangles before it that are not TRI_CERT have their
+     * scan's state); ties in a part of the set (a tenth, say) cost only
+     * the scans near them */
+    const size_t give_up = nt / 2 + 64;
     for (size_t t = 0; t < nt; t++) {
         if (t + TRI_AHEAD < nt) {
             const cvt_idx *v = tv + 3 * (t + TRI_AHEAD);
             for (int k = 0; k < 3; k++) __builtin_prefetch(xy + 2 * (size_t)v[k]);
         }
-        if (B->nfail > give_up) return 0;
+        if (B->nfail > give_up) {
+            *stop = t;
+            return 0;
+        }
         const cvt_idx *v = tv + 3 * t;
         const double *p0 = xy + 2 * (size_t)v[0], *p1 = xy + 2 * (size_t)v[1];
         const double *p2 = xy + 2 * (size_t)v[2];
@@ -2405,7 +2411,8 @@ cvt_status cvt_cells_linf_certified(const cvt_dt *dt, const cvt_domain *dom, cvt
     CVT_TRY(builder_init(&B, dt, dom, c));
     memset(good, 0, dt->n_tri);
     B.cert_out = good;
-    if (!certify(&B)) memset(good, 0, dt->n_tri);
+    size_t stop;
+    if (!certify(&B, &stop)) memset(good, 0, dt->n_tri);
     return CVT_OK;
 }
 
@@ -2421,7 +2428,8 @@ static cvt_status build_in_order(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
      * each square.  The certificate costs about what the scans cost on a
      * jittered grid, 7% less a cell in Lloyd runs, 10% less on random
      * points (whose rows of varying length the scans mispredict) */
-    if (!certify(&B)) {
+    size_t stop = 0;
+    if (!certify(&B, &stop)) {
         enum { TRI_AHEAD = 8 };
         const size_t nt = dt->n_tri;
         for (size_t t = 0; t < nt; t++) {
@@ -2429,6 +2437,7 @@ static cvt_status build_in_order(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
                 const cvt_idx *v = dt->tri_v + 3 * (t + TRI_AHEAD);
                 for (int q = 0; q < 3; q++) __builtin_prefetch(dt->xy + 2 * (size_t)v[q]);
             }
+            if (t < stop && B.tstate[t] != TRI_CERT) continue; /* scanned already */
             tri_square(&B, (cvt_idx)t);
         }
     }

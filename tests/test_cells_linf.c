@@ -464,6 +464,15 @@ static void padded_box(const double *xy, size_t n, cvt_domain *dom)
     CHECK_OK(cvt_domain_box(dom, x0 - pad, y0 - pad, x1 + pad, y1 + pad));
 }
 
+/* n random points in the unit square, the first 400 of them replaced by a
+ * 20 x 20 lattice in its lower left corner (ties there, none elsewhere). */
+static void lattice_patch_points(double *xy, size_t n, cvt_rng *r)
+{
+    for (size_t i = 0; i < 2 * n; i++) xy[i] = cvt_rng_uniform(r);
+    for (size_t i = 0; i < 400 && i < n; i++)
+        xy[2 * i] = 0.01 * (double)(i % 20), xy[2 * i + 1] = 0.01 * (double)(i / 20);
+}
+
 /* n points (i, pi(i)) for a random permutation pi of 0 .. n - 1: integer
  * points, no two sharing a coordinate. */
 static void permutation_points(double *xy, size_t n, cvt_rng *r)
@@ -514,6 +523,15 @@ static void test_cells_any_triangulation(void)
         cvt_rng_seed(&r, 77);
         for (size_t i = 0; i < 2 * n; i++) f[nf].xy[i] = 1000.0 + cvt_rng_uniform(&r);
         snprintf(f[nf].name, sizeof f[nf].name, "random %zu at 1000", n);
+        nf++;
+    }
+    {
+        size_t n = 3000;
+        f[nf].n = n, f[nf].xy = malloc(2 * n * sizeof(double));
+        cvt_rng r;
+        cvt_rng_seed(&r, 79);
+        lattice_patch_points(f[nf].xy, n, &r);
+        snprintf(f[nf].name, sizeof f[nf].name, "random %zu with a lattice patch", n);
         nf++;
     }
     /* generators after L-inf Lloyd iterations (uniform density, and the
@@ -784,7 +802,8 @@ static int flip_edge(cvt_dt *dt, const double *xy, cvt_idx t, int k)
  * Delaunay one), whose L-inf cells must also have the areas of those of
  * the L-inf triangulation.  Not vacuous: on the L-inf triangulations of
  * random points it certifies at least 90% of the triangles (half of them
- * for 200 points, where the hull's share is larger). */
+ * for 200 points, where the hull's share is larger; three quarters with a
+ * lattice patch of a seventh of the points). */
 static void test_certificate(void)
 {
     fixture f[MAX_FIXTURES];
@@ -796,6 +815,17 @@ static void test_certificate(void)
         cvt_rng_seed(&r, 91);
         for (size_t i = 0; i < 2 * n; i++) f[nf].xy[i] = (double)(cvt_rng_next(&r) % 40) * 0.025;
         snprintf(f[nf].name, sizeof f[nf].name, "integer points 40x40, scaled");
+        nf++;
+    }
+    {
+        /* ties in one corner only: the certificate fails there and
+         * certifies the rest */
+        size_t n = 3000;
+        f[nf].n = n, f[nf].xy = malloc(2 * n * sizeof(double));
+        cvt_rng r;
+        cvt_rng_seed(&r, 79);
+        lattice_patch_points(f[nf].xy, n, &r);
+        snprintf(f[nf].name, sizeof f[nf].name, "random %zu with a lattice patch", n);
         nf++;
     }
     {
@@ -869,7 +899,7 @@ static void test_certificate(void)
             if (norm && strncmp(f[k].name, "random", 6) == 0 && n >= 200) {
                 /* the hull's triples (often without a circumsquare) fail
                  * their edges, and cost the small sets more */
-                double want = n >= 1000 ? 0.9 : 0.5;
+                double want = strstr(f[k].name, "patch") ? 0.75 : n >= 1000 ? 0.9 : 0.5;
                 fprintf(stderr, "  %s: %zu of %zu triangles certified\n", f[k].name, certified,
                         dt.n_tri);
                 CHECK_MSG(certified >= want * (double)dt.n_tri,
