@@ -2327,7 +2327,11 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur, const 
     }
 
 done:
-    CVT_ASSERT(!a.overflow && a.n >= 3);
+    CVT_ASSERT(!a.overflow);
+    /* cut down to nothing within tol: a cell thinner than that, which only
+     * a generator with another within about tol of it has; it is left
+     * empty (what it misses of the domain is below the tolerance) */
+    if (a.n < 3) a.n = 0;
     if (*cur + a.n > c->cap_v) CVT_TRY(cvt_cells_reserve_vertices(c, *cur, a.n));
     double *ox = c->vx + *cur, *oy = c->vy + *cur;
     size_t q = 0;

@@ -757,6 +757,81 @@ static void test_cells_lines(void)
     free(xy);
 }
 
+/* Generators closer than the cells' tolerance: points of a 30 x 30 lattice
+ * drawn with repeats and moved by up to 1e-15, so most have a near twin.
+ * A cell thinner than the tolerance is left empty (it used to stop the
+ * build with an internal error); the cells still cover the domain (areas
+ * to 1e-12), an empty cell's generator has another within 1e-12, and a
+ * sample lies in the cell of its nearest generator unless two tie to
+ * 1e-9 (the twins' order is below the doubles' resolution there). */
+static void test_cells_near_duplicates(void)
+{
+    const size_t n = 2000;
+    double *xy = malloc(2 * n * sizeof *xy);
+    cvt_rng r;
+    cvt_rng_seed(&r, 80);
+    for (size_t i = 0; i < n; i++) {
+        xy[2 * i] = (double)(cvt_rng_next(&r) % 30) / 30 + 1e-15 * (cvt_rng_uniform(&r) - 0.5);
+        xy[2 * i + 1] = (double)(cvt_rng_next(&r) % 30) / 30 + 1e-15 * (cvt_rng_uniform(&r) - 0.5);
+    }
+    cvt_domain dom;
+    cvt_domain_init(&dom, NULL);
+    CHECK_OK(cvt_domain_box(&dom, -0.1, -0.1, 1.1, 1.1));
+    cvt_dt dt;
+    cvt_cells c;
+    cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
+    cvt_cells_init(&c, NULL);
+    CHECK_OK(cvt_dt_build(&dt, xy, n));
+    cvt_status s = cvt_cells_build(&dt, &dom, &c);
+    CHECK_MSG(s == CVT_OK, "cells: %s (%s)", cvt_status_str(s),
+              s == CVT_ERR_INTERNAL ? cvt_last_internal_error() : "");
+    if (s == CVT_OK) {
+        double sum = 0, comp = 0;
+        size_t empty = 0, lonely = 0;
+        for (size_t i = 0; i < n; i++) {
+            size_t a0 = c.start[i], an = c.start[i + 1] - a0;
+            if (!an) {
+                empty++;
+                int twin = 0;
+                for (size_t j = 0; j < n && !twin; j++)
+                    twin = j != i && linf(xy[2 * j] - xy[2 * i], xy[2 * j + 1] - xy[2 * i + 1]) <= 1e-12;
+                lonely += !twin;
+                continue;
+            }
+            double y = cvt_clip_area(c.vx + a0, c.vy + a0, an) - comp, t = sum + y;
+            comp = (t - sum) - y, sum = t;
+        }
+        CHECK_MSG(fabs(sum - dom.area) <= 1e-12 * dom.area, "the cells' areas add up to %.17g of %.17g",
+                  sum, dom.area);
+        CHECK_MSG(empty > 0 && lonely == 0, "%zu empty cells, %zu without a twin", empty, lonely);
+        size_t wrong = 0, checked = 0;
+        for (size_t q = 0; q < 20000; q++) {
+            double px = -0.1 + 1.2 * cvt_rng_uniform(&r), py = -0.1 + 1.2 * cvt_rng_uniform(&r);
+            size_t best = 0;
+            double bd = INFINITY, second = INFINITY;
+            for (size_t i = 0; i < n; i++) {
+                if (dt.dup_of[i] != i) continue;
+                double d = linf(px - xy[2 * i], py - xy[2 * i + 1]);
+                if (d < bd) second = bd, bd = d, best = i;
+                else if (d < second) second = d;
+            }
+            if (second - bd <= 1e-9) continue;
+            checked++;
+            size_t a0 = c.start[best], an = c.start[best + 1] - a0;
+            if (!in_cell(c.vx + a0, c.vy + a0, an, px, py) && wrong++ < 3)
+                fprintf(stderr, "  (%.17g, %.17g) is nearest to %zu but not in its cell\n", px, py,
+                        best);
+        }
+        CHECK_MSG(wrong == 0 && checked > 2000, "%zu of %zu samples outside their nearest "
+                  "generator's cell", wrong, checked);
+        fprintf(stderr, "  %zu empty cells of %zu; %zu samples checked\n", empty, n, checked);
+    }
+    cvt_cells_free(&c);
+    cvt_dt_free(&dt);
+    cvt_domain_free(&dom);
+    free(xy);
+}
+
 /* Flips the edge of t opposite its vertex k when the quadrilateral is
  * strictly convex and both triangles are finite; 1 when flipped.  Keeps
  * the adjacency symmetric and vert_tri right, so the result is a valid
@@ -1017,6 +1092,7 @@ int main(void)
     RUN(test_dt_rebuild_empty_square);
     RUN(test_cells_any_triangulation);
     RUN(test_cells_lines);
+    RUN(test_cells_near_duplicates);
     RUN(test_certificate);
     RUN(test_certificate_one_flip);
     return harness_summary("test_cells_linf");
