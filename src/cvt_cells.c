@@ -343,21 +343,19 @@ static void count(unsigned char *cnt, cvt_idx *marked, size_t *n_marked, cvt_idx
  * lengths are counted over the triangles, while the circumcentres are
  * computed.  The others, marked there, are built on the side to count
  * them: the cells that need the clip (a ghost or a circumcentre out of the
- * domain around the generator) and, when `exact`, those with a repeated
- * vertex (two circumcentres within tol across an edge of the generator).
- * Then the rows are laid out, the marked cells copied to theirs, and the
- * other cells built and written to their rows (reading the inputs of the
- * next cells ahead).
+ * domain around the generator).  Then the rows are laid out, the marked
+ * cells copied to theirs, and the other cells built and written to their
+ * rows (reading the inputs of the next cells ahead).
  *
- * Repeated vertices need four generators cocircular to within rounding: an
- * exact grid has them everywhere, random points practically never.  So the
- * first try does not look for them (the comparison across every edge costs
- * about 7% of the cells); a cell that then turns out shorter than its row
- * sets *redo, and the caller starts again with `exact`. */
+ * A cell with a repeated vertex (two circumcentres within tol across an
+ * edge of the generator: four generators cocircular to within rounding,
+ * everywhere on an exact grid, practically never on random points) is
+ * shorter than its row; it is noted, and the rows are closed up at the end
+ * (one pass over the vertices, in place: rows only move towards the
+ * front). */
 static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
-                                 double tol, size_t nd, int exact, int *redo)
+                                 double tol, size_t nd)
 {
-    *redo = 0;
     c->n_clipped = 0;
     size_t n = dt->n_points, nt = dt->n_tri, ng = dt->n_ghost;
     /* scratch: the rows and first triangles (2n + 1 words), the byte
@@ -373,7 +371,7 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
     double *cc = c->cc;
     enum { TRI_AHEAD = 8 };
     for (size_t t = 0; t < nt; t++) {
-        const cvt_idx *v = dt->tri_v + 3 * t, *a = dt->tri_adj + 3 * t;
+        const cvt_idx *v = dt->tri_v + 3 * t;
         if (t + TRI_AHEAD < nt)
             for (int q = 0; q < 3; q++) {
                 cvt_idx w = v[3 * TRI_AHEAD + q];
@@ -386,19 +384,8 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
         int in = in_convex(c->edges, nd, x, y, tol);
         c->cc_in[t] = (unsigned char)in;
         for (int q = 0; q < 3; q++) count(cnt, marked, &n_marked, v[q]);
-        if (!in) {
+        if (!in)
             for (int q = 0; q < 3; q++) mark(cnt, marked, &n_marked, v[q]);
-            continue;
-        }
-        /* each interior edge once, from its later triangle (ghosts come
-         * after every finite one) */
-        for (int e = 0; e < 3 && exact; e++) {
-            cvt_idx u = a[e];
-            if (u >= t) continue;
-            if (fabs(x - cc[2 * (size_t)u]) <= tol && fabs(y - cc[2 * (size_t)u + 1]) <= tol)
-                mark(cnt, marked, &n_marked, v[NXT(e)]),
-                    mark(cnt, marked, &n_marked, v[NXT(NXT(e))]);
-        }
     }
     for (size_t t = nt; t < nt + ng; t++)
         mark(cnt, marked, &n_marked, dt->tri_v[3 * t]),
@@ -434,6 +421,7 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
         rec[2 * i] = c->start[i], rec[2 * i + 1] = mk ? CVT_NONE : dt->vert_tri[i];
     }
     rec[2 * n] = c->start[n];
+    memset(cnt, 0, n); /* from here: 1 for a row written short */
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, c->start[n]));
     side = 0;
     for (size_t q = 0; q < n_marked; q++) {
@@ -444,6 +432,7 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
         side += k;
     }
     enum { AHEAD = 16, NEAR = 6 };
+    size_t shorts = 0;
     const cvt_idx *ord = dt->order;
     double *vx = c->vx, *vy = c->vy;
     for (size_t k = 0; k < n; k++) {
@@ -466,15 +455,26 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
         size_t nk;
         int clipped;
         CVT_TRY(l2_cell(dt, dom, i, tol, c, &px, &py, &nk, &clipped));
-        if (nk != room && !exact) {
-            *redo = 1;
-            return CVT_OK;
-        }
-        CVT_ASSERT(nk == room);
+        CVT_ASSERT(nk <= room);
         memcpy(vx + row, px, nk * sizeof *vx);
         memcpy(vy + row, py, nk * sizeof *vy);
         c->n_clipped += (size_t)clipped;
+        if (nk < room) rec[2 * (size_t)i + 1] = (cvt_idx)nk, cnt[i] = 1, shorts++;
     }
+    if (!shorts) return CVT_OK;
+    /* close up the rows: each row's length is its room, or, for a short
+     * one (cnt[i] = 1), what it noted in its record */
+    size_t cur = 0;
+    for (size_t i = 0; i < n; i++) {
+        size_t from = rec[2 * i], len = cnt[i] ? rec[2 * i + 1] : rec[2 * i + 2] - from;
+        c->start[i] = (cvt_idx)cur;
+        if (cur != from) {
+            memmove(vx + cur, vx + from, len * sizeof *vx);
+            memmove(vy + cur, vy + from, len * sizeof *vy);
+        }
+        cur += len;
+    }
+    c->start[n] = (cvt_idx)cur;
     return CVT_OK;
 }
 
@@ -488,13 +488,7 @@ static cvt_status build_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->cc_in, &c->cap_in, nt, 1));
     CVT_TRY(domain_edges(dom, c));
     c->n_clipped = 0;
-    if (!coherent(dt->xy, n)) {
-        int redo;
-        CVT_TRY(fill_scattered(dt, dom, c, tol, nd, 0, &redo));
-        if (redo) CVT_TRY(fill_scattered(dt, dom, c, tol, nd, 1, &redo));
-        CVT_ASSERT(!redo);
-        return CVT_OK;
-    }
+    if (!coherent(dt->xy, n)) return fill_scattered(dt, dom, c, tol, nd);
     /* each circumcentre, and whether it lies in the domain, once per
      * triangle (three cells read it) */
     for (size_t t = 0; t < nt; t++) {
