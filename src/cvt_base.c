@@ -69,6 +69,12 @@ cvt_status cvt_internal_error(const char *file, int line, const char *what)
 
 const char *cvt_last_internal_error(void) { return last_internal; }
 
+cvt_status cvt_internal_error_text(const char *text)
+{
+    snprintf(last_internal, sizeof last_internal, "%s", text);
+    return CVT_ERR_INTERNAL;
+}
+
 double cvt_now(void)
 {
     struct timespec ts;

@@ -75,6 +75,10 @@ typedef void (*cvt_log_fn)(void *ctx, const char *msg);
 cvt_status cvt_internal_error(const char *file, int line, const char *what);
 /* "file:line: condition" of the last CVT_ASSERT failure in this thread, or "". */
 const char *cvt_last_internal_error(void);
+/* Records text (another thread's cvt_last_internal_error, carried to the
+ * thread that reports it) as this thread's last internal error and
+ * returns CVT_ERR_INTERNAL. */
+cvt_status cvt_internal_error_text(const char *text);
 
 /* Propagates a non-OK status. */
 #define CVT_TRY(expr)                                                         \

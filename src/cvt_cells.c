@@ -53,7 +53,34 @@ void cvt_cells_free(cvt_cells *c)
     cvt_free(a, c->tvx);
     cvt_free(a, c->tvy);
     cvt_free(a, c->tstart);
+    cvt_free(a, c->parts);
+    cvt_cells_set_threads(c, 1);
     cvt_cells_init(c, a);
+}
+
+cvt_status cvt_cells_set_threads(cvt_cells *c, int threads)
+{
+    if (threads < 0 || threads > CVT_POOL_MAX) return CVT_ERR_INPUT;
+    if (threads == 0) threads = cvt_pool_cpus();
+    if (threads == (c->threads ? c->threads : 1)) return CVT_OK;
+    if (c->work) {
+        for (int k = 0; k < c->threads; k++) cvt_cells_free(&c->work[k]);
+        cvt_free(c->alloc, c->work);
+    }
+    cvt_pool_delete(c->pool);
+    c->pool = NULL, c->work = NULL, c->threads = 1;
+    if (threads == 1) return CVT_OK;
+    c->work = cvt_alloc(c->alloc, (size_t)threads * sizeof *c->work);
+    if (!c->work) return CVT_ERR_NOMEM;
+    for (int k = 0; k < threads; k++) cvt_cells_init(&c->work[k], c->alloc);
+    cvt_status st = cvt_pool_new(threads, c->alloc, &c->pool);
+    if (st != CVT_OK) {
+        cvt_free(c->alloc, c->work);
+        c->work = NULL;
+        return st;
+    }
+    c->threads = threads;
+    return CVT_OK;
 }
 
 cvt_status cvt_cells_reserve_vertices(cvt_cells *c, size_t used, size_t extra)

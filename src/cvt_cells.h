@@ -20,6 +20,7 @@
 #include "cvt_base.h"
 #include "cvt_domain.h"
 #include "cvt_dt.h"
+#include "cvt_pool.h"
 
 typedef struct cvt_cells {
     size_t n;           /* generators */
@@ -47,10 +48,28 @@ typedef struct cvt_cells {
                            cells; L-inf, the renumbering's index arrays */
     size_t cap_ts;
     size_t n_clipped;   /* cells that needed clipping in the last build */
+    /* threads (cvt_cells_set_threads): the pool, and one scratch set a
+     * thread (its own cells, fans, polygons, marks) with the pieces'
+     * table in parts */
+    cvt_pool *pool;
+    struct cvt_cells *work;
+    int threads;
+    size_t *parts;
+    size_t cap_parts;
 } cvt_cells;
 
 void cvt_cells_init(cvt_cells *c, const cvt_allocator *a);
 void cvt_cells_free(cvt_cells *c);
+
+/* Threads for the builds: 1 (the default) builds in the calling thread;
+ * k > 1 starts a pool of k - 1 more that the L-inf cells share out (the L2
+ * cells are made in the calling thread); 0 means one a processor online.
+ * The cells are the same, bit for bit, for every count.  With more than
+ * one, c's allocator is called from several threads (malloc may be).
+ * The pool lives until the next call or cvt_cells_free.  Errors:
+ * CVT_ERR_INPUT (k < 0 or k > CVT_POOL_MAX), CVT_ERR_NOMEM (no memory or
+ * no thread; c is then left with 1). */
+cvt_status cvt_cells_set_threads(cvt_cells *c, int threads);
 
 /* Builds the cells of dt's points, clipped to dom, in dt's norm.
  * Preconditions: dt is built; every point lies in dom (callers check at the

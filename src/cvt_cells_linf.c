@@ -68,6 +68,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdatomic.h>
 #include <string.h>
 
 #define NXT(i) ((i) == 2 ? 0 : (i) + 1)
@@ -855,6 +856,7 @@ typedef struct builder {
     grid gr;
     uint32_t *vmark; /* n_points + 1: the cell that last met the vertex */
     uint32_t *tmark; /* n_tri: the cell whose flood last queued the triangle */
+    int marks_ready; /* the marks are cleared (see flood) */
     int box;         /* the domain is its bounding box */
     /* the squares of the dual polygon's centres, the current cell's (neb =
      * 0: none; see inside_all), padded to a multiple of 4 with empty boxes */
@@ -886,7 +888,7 @@ typedef struct builder {
     uint32_t *vcell; /* n_points: each generator's coarse cell */
     double cside; /* a coarse cell's shorter side, less a little */
     unsigned char *cert_out; /* NULL, or the test hook's (cvt_cells_linf_certified) */
-} builder;
+} __attribute__((aligned(64))) builder; /* a cache line of its own: one a thread */
 
 /* one bit each, so that a fan's states are read as their union */
 enum { TRI_BAD = 1, TRI_GOOD = 2, TRI_NEAR = 4, TRI_CERT = 8 /* inside certify only */ };
@@ -935,8 +937,8 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     double *pts = c->cc;
     cvt_idx *st = (cvt_idx *)(void *)(c->cc + 2 * n), *id = st + nbk + 1;
     *count = id + n;
+    /* the marks are cleared when a flood first needs them (marks_ready) */
     B->vmark = *count + n, B->tmark = B->vmark + n + 1;
-    memset(B->vmark, 0, (n + 1 + nt) * sizeof *B->vmark);
     B->fdiff = (int32_t *)(void *)(B->tmark + nt), B->fsum = (uint32_t *)(void *)(B->fdiff + nbt);
     B->gdiff = (int32_t *)(void *)(B->fsum + nbt), B->gsum = (uint32_t *)(void *)(B->gdiff + nbf);
     B->ckey = B->gsum + nbf, B->vcell = B->ckey + nt;
@@ -1047,6 +1049,20 @@ static cvt_status flood(builder *B, cvt_idx i, uint32_t s, cvt_idx seed, size_t 
     const double gx = g[0], gy = g[1];
     const cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
     const size_t nt = dt->n_tri;
+    if (!B->marks_ready) {
+        /* the marks are cleared on the build's first flood (a thread past
+         * the first makes its own) */
+        size_t words = dt->n_points + 1 + nt;
+        if (!B->vmark) {
+            cvt_cells *own = B->c;
+            if ((words + 1) / 2 > own->cap_cc)
+                CVT_TRY(cvt_grow(own->alloc, (void **)&own->cc, &own->cap_cc, (words + 1) / 2,
+                                 sizeof(double)));
+            B->vmark = (uint32_t *)(void *)own->cc, B->tmark = B->vmark + dt->n_points + 1;
+        }
+        memset(B->vmark, 0, words * sizeof *B->vmark);
+        B->marks_ready = 1;
+    }
     B->vmark[i] = s;
     for (size_t e = 0; e < m; e++) B->vmark[c->fan[e]] = s;
     size_t top = m;
@@ -1748,9 +1764,9 @@ static inline void mark_failing(builder *B, const double *p, const double *q)
     B->nfail++;
 }
 
-/* Every triangle's state and centre (tstate, tc) by a local certificate,
- * with scans (tri_square) only near the edges it fails on; 0 when it gives
- * up (ties everywhere), and the caller scans the rest.
+/* The local certificate: every triangle's state and centre (tstate, tc),
+ * with scans (tri_square) only near the edges it fails on (certify_block,
+ * certify_tables, certify_states; certify runs them).
  *
  * Lemma.  Let every finite triangle t of a triangulation of the points
  * have a closed axis-parallel square S(t) with its three vertices on the
@@ -1797,32 +1813,38 @@ static inline void mark_failing(builder *B, const double *p, const double *q)
  * triangulation of points in general position only a few edges near the
  * hull fail (triples there often have no circumsquare), so nearly every
  * triangle is TRI_GOOD without a scan. */
-static int certify(builder *B, size_t *stop)
+
+/* The certificate's first pass over triangles [t0, t1) (a block of
+ * CERT_BLOCK, or the last one): each triangle's square and its apex tests,
+ * or its scan; failing edges marked on B's tables.  Ties everywhere
+ * (points on lines, on a lattice) fail most edges: past a mark for every
+ * other triangle of the block the rest of it is scanned, each of their
+ * interior edges marked, without the apex tests.  Blocks are fixed by
+ * the triangles' slots alone, so the marks and states are the same
+ * however the blocks are shared among threads. */
+static void certify_block(builder *B, size_t t0, size_t t1)
 {
     const cvt_dt *dt = B->dt;
     const double *xy = dt->xy;
     const cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
     const size_t nt = dt->n_tri;
-    const size_t w = B->cnx + 1, nct = w * (B->cny + 1);
-    memset(B->fdiff, 0, nct * sizeof *B->fdiff);
-    memset(B->gdiff, 0, (B->gr.nx + 1) * (B->gr.ny + 1) * sizeof *B->gdiff);
-    B->nfail = 0;
     static const double far[2] = {INFINITY, INFINITY};
     enum { TRI_AHEAD = 8 };
-    /* ties everywhere (points on lines, on a lattice) fail most edges:
-     * past a mark for every other triangle the certificate gives up, at
-     * *stop (the triangles before it that are not TRI_CERT have their
-     * scan's state); ties in a part of the set (a tenth, say) cost only
-     * the scans near them */
-    const size_t give_up = nt / 2 + 64;
-    for (size_t t = 0; t < nt; t++) {
-        if (t + TRI_AHEAD < nt) {
+    const size_t give_up = B->nfail + (t1 - t0) / 2 + 64;
+    for (size_t t = t0; t < t1; t++) {
+        if (t + TRI_AHEAD < t1) {
             const cvt_idx *v = tv + 3 * (t + TRI_AHEAD);
             for (int k = 0; k < 3; k++) __builtin_prefetch(xy + 2 * (size_t)v[k]);
         }
         if (B->nfail > give_up) {
-            *stop = t;
-            return 0;
+            for (; t < t1; t++) {
+                const cvt_idx *v = tv + 3 * t;
+                tri_scan(B, (cvt_idx)t);
+                for (int k = 0; k < 3; k++)
+                    if (ta[3 * t + (size_t)k] < nt)
+                        mark_failing(B, xy + 2 * (size_t)v[NXT(k)], xy + 2 * (size_t)v[NXT(NXT(k))]);
+            }
+            return;
         }
         const cvt_idx *v = tv + 3 * t;
         const double *p0 = xy + 2 * (size_t)v[0], *p1 = xy + 2 * (size_t)v[1];
@@ -1877,8 +1899,14 @@ static int certify(builder *B, size_t *stop)
             if (sg >= 0) mark_failing(B, xy + 2 * (size_t)v[NXT(k)], xy + 2 * (size_t)v[NXT(NXT(k))]);
         }
     }
-    /* the coverage of each coarse cell (coverage), then the cells within
-     * one of a covered one (in P); the covered buckets' prefix sums */
+}
+
+/* Between the passes, on the tables of every block's marks: the coverage
+ * of each coarse cell (coverage), then the cells within one of a covered
+ * one (in fsum); the covered buckets' prefix sums (gsum). */
+static void certify_tables(builder *B)
+{
+    const size_t w = B->cnx + 1;
     int32_t *D = B->fdiff;
     uint32_t *P = B->fsum;
     const size_t cnx = B->cnx, cny = B->cny;
@@ -1918,12 +1946,21 @@ static int certify(builder *B, size_t *stop)
             }
         }
     }
-    /* the certified triangles' states: the coarse cells first, then, near
-     * a failing edge, the buckets of a box about the square (its centre
-     * and reach from vertex 0, which lies on it, plus 2 tol) */
+}
+
+/* The second pass over triangles [t0, t1): the certified triangles'
+ * states, the coarse cells first, then, near a failing edge, the buckets
+ * of a box about the square (its centre and reach from vertex 0, which
+ * lies on it, plus 2 tol). */
+static void certify_states(builder *B, size_t t0, size_t t1)
+{
+    const cvt_dt *dt = B->dt;
+    const double *xy = dt->xy;
+    const cvt_idx *tv = dt->tri_v;
+    const uint32_t *P = B->fsum;
     const grid *gr = &B->gr;
     const size_t wf = gr->nx + 1;
-    for (size_t t = 0; t < nt; t++) {
+    for (size_t t = t0; t < t1; t++) {
         if (B->tstate[t] != TRI_CERT) continue;
         const uint32_t k = B->ckey[t];
         if (B->nfail && (k == UINT32_MAX || P[k])) {
@@ -1944,6 +1981,34 @@ static int certify(builder *B, size_t *stop)
         B->tstate[t] = TRI_GOOD;
         if (B->cert_out) B->cert_out[t] = 1;
     }
+}
+
+/* The certificate's blocks: CERT_BLOCK triangles (see certify_block). */
+enum { CERT_BLOCK = 8192 };
+
+/* The certificate's tables cleared (before the first pass). */
+static void certify_clear(builder *B)
+{
+    memset(B->fdiff, 0, (B->cnx + 1) * (B->cny + 1) * sizeof *B->fdiff);
+    memset(B->gdiff, 0, (B->gr.nx + 1) * (B->gr.ny + 1) * sizeof *B->gdiff);
+    B->nfail = 0;
+}
+
+/* The certificate gives up, and every triangle is scanned, past a mark for
+ * every other triangle. */
+static int certify_gives_up(const builder *B) { return B->nfail > B->dt->n_tri / 2 + 64; }
+
+/* Every triangle's state and centre (tstate, tc) by the local certificate
+ * (the lemma above certify_block), in the calling thread; 0 when it gives
+ * up, with every triangle that is not TRI_CERT scanned already. */
+static int certify(builder *B)
+{
+    const size_t nt = B->dt->n_tri;
+    certify_clear(B);
+    for (size_t t = 0; t < nt; t += CERT_BLOCK) certify_block(B, t, t + CERT_BLOCK < nt ? t + CERT_BLOCK : nt);
+    if (certify_gives_up(B)) return 0;
+    if (B->nfail) certify_tables(B);
+    certify_states(B, 0, nt);
     return 1;
 }
 
@@ -2415,45 +2480,25 @@ cvt_status cvt_cells_linf_certified(const cvt_dt *dt, const cvt_domain *dom, cvt
     CVT_TRY(builder_init(&B, dt, dom, c));
     memset(good, 0, dt->n_tri);
     B.cert_out = good;
-    size_t stop;
-    if (!certify(&B, &stop)) memset(good, 0, dt->n_tri);
+    if (!certify(&B)) memset(good, 0, dt->n_tri);
     return CVT_OK;
 }
 
-static cvt_status build_in_order(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
+/* The cells of generators [i0, i1), each at *cur of B->c's vertex arrays
+ * (B's own thread's), its row's start in start[i]; *made counts them. */
+static cvt_status cells_range(builder *B, size_t i0, size_t i1, cvt_idx *start, size_t *cur,
+                              size_t *made)
 {
-    size_t n = dt->n_points;
-    builder B;
-    CVT_TRY(builder_init(&B, dt, dom, c));
-    CVT_TRY(cvt_cells_reserve_vertices(c, 0, 16 * n + 64));
-    /* every triangle's state and centre, in triangle order (the slots
-     * were filled in insertion order, so neighbours mostly are near): by
-     * the certificate, or where it gives up (ties everywhere) by a scan of
-     * each square.  The certificate costs about what the scans cost on a
-     * jittered grid, 7% less a cell in Lloyd runs, 10% less on random
-     * points (whose rows of varying length the scans mispredict) */
-    size_t stop = 0;
-    if (!certify(&B, &stop)) {
-        enum { TRI_AHEAD = 8 };
-        const size_t nt = dt->n_tri;
-        for (size_t t = 0; t < nt; t++) {
-            if (t + TRI_AHEAD < nt) {
-                const cvt_idx *v = dt->tri_v + 3 * (t + TRI_AHEAD);
-                for (int q = 0; q < 3; q++) __builtin_prefetch(dt->xy + 2 * (size_t)v[q]);
-            }
-            if (t < stop && B.tstate[t] != TRI_CERT) continue; /* scanned already */
-            tri_square(&B, (cvt_idx)t);
-        }
-    }
-    size_t cur = 0, made = 0;
+    const cvt_dt *dt = B->dt;
+    const size_t n = dt->n_points;
     fan F[BATCH];
     cvt_idx ids[BATCH];
-    for (size_t i0 = 0; i0 < n; i0 += BATCH) {
-        size_t kb = n - i0 < BATCH ? n - i0 : BATCH;
-        for (size_t q = 0; q < kb; q++) ids[q] = (cvt_idx)(i0 + q);
-        walk_fans(&B, ids, kb, F);
+    for (size_t j0 = i0; j0 < i1; j0 += BATCH) {
+        size_t kb = i1 - j0 < BATCH ? i1 - j0 : BATCH;
+        for (size_t q = 0; q < kb; q++) ids[q] = (cvt_idx)(j0 + q);
+        walk_fans(B, ids, kb, F);
         for (size_t q = 0; q < kb; q++) {
-            size_t i = i0 + q;
+            size_t i = j0 + q;
             if (i + 8 < n) {
                 __builtin_prefetch(dt->vert_tri + i + 8);
                 cvt_idx t = dt->vert_tri[i + 4];
@@ -2462,12 +2507,293 @@ static cvt_status build_in_order(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
                     __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
                 }
             }
-            c->start[i] = (cvt_idx)cur;
+            start[i] = (cvt_idx)*cur;
             if (dt->dup_of[i] != i) continue;
-            CVT_TRY(cell_of(&B, (cvt_idx)i, (uint32_t)(i + 1), &cur, F + q));
-            made++;
+            CVT_TRY(cell_of(B, (cvt_idx)i, (uint32_t)(i + 1), cur, F + q));
+            (*made)++;
         }
     }
+    return CVT_OK;
+}
+
+/* Every triangle's state and centre in the calling thread: by the
+ * certificate, or where it gives up (ties everywhere) by a scan of each
+ * square not scanned yet, in triangle order (the slots were filled in
+ * insertion order, so neighbours mostly are near).  The certificate costs
+ * about what the scans cost on a jittered grid, 7% less a cell in Lloyd
+ * runs, 10% less on random points (whose rows of varying length the
+ * scans mispredict). */
+static void states_serial(builder *B)
+{
+    if (certify(B)) return;
+    enum { TRI_AHEAD = 8 };
+    const cvt_dt *dt = B->dt;
+    const size_t nt = dt->n_tri;
+    for (size_t t = 0; t < nt; t++) {
+        if (t + TRI_AHEAD < nt) {
+            const cvt_idx *v = dt->tri_v + 3 * (t + TRI_AHEAD);
+            for (int q = 0; q < 3; q++) __builtin_prefetch(dt->xy + 2 * (size_t)v[q]);
+        }
+        if (B->tstate[t] != TRI_CERT) continue; /* scanned already */
+        tri_square(B, (cvt_idx)t);
+    }
+}
+
+/* The threaded build (cvt_cells_set_threads).  Every phase that is made
+ * piece by piece hands its pieces out in turn (an atomic counter), and
+ * each piece's result depends on the piece alone: the certificate's
+ * blocks (its marks are added up, which is exact), the triangle states,
+ * the cells (piece_shift says how many generators a piece, written by whichever thread took
+ * it into its own arrays) and their copy into place.  So the cells are
+ * the same, bit for bit, on any number of threads. */
+enum { MIN_THREADED = 2048 };
+
+/* log2 of the generators a piece of the cells: 64 pieces or more, of 256
+ * to 4096 (only the number of cells decides). */
+static int piece_shift(size_t n)
+{
+    int k = 8;
+    while (k < 12 && ((size_t)64 << k) < n) k++;
+    return k;
+}
+
+typedef struct crew {
+    cvt_cells *c;
+    builder *B;              /* the shared state: grid, states, tables */
+    builder *W;              /* one builder a thread (W[0]: the caller's) */
+    int threads;
+    size_t piece;            /* generators a piece of the cells, 2^shift */
+    int shift;               /* (piece_shift) */
+    atomic_size_t next;      /* the next piece to hand out */
+    /* the cells' pieces, handed out from both ends: thread 0 takes them
+     * from the front (into the output itself, when joined), the others
+     * from the back; the next front piece in the high half, the back end
+     * in the low */
+    _Atomic uint64_t ends;
+    atomic_int failed;
+    size_t count;            /* pieces of the current phase */
+    /* the cells' pieces: who[k] made piece k, at lo[k] .. hi[k] of its
+     * arrays, going to off[k] of the output */
+    size_t *who, *lo, *hi, *off;
+    size_t made[CVT_POOL_MAX];
+    cvt_status st[CVT_POOL_MAX];
+    char why[CVT_POOL_MAX][256];
+    /* the gather (generators numbered at random) */
+    const cvt_idx *row, *inv;
+} crew;
+
+/* The next piece for a thread, or count when there is none (or a thread
+ * failed). */
+static size_t next_piece(crew *K)
+{
+    if (atomic_load_explicit(&K->failed, memory_order_relaxed)) return K->count;
+    size_t k = atomic_fetch_add_explicit(&K->next, 1, memory_order_relaxed);
+    return k < K->count ? k : K->count;
+}
+
+/* The next piece of the cells from the front or the back, or count. */
+static size_t next_end(crew *K, int front)
+{
+    if (atomic_load_explicit(&K->failed, memory_order_relaxed)) return K->count;
+    uint64_t v = atomic_load_explicit(&K->ends, memory_order_relaxed);
+    for (;;) {
+        uint64_t f = v >> 32, b = v & 0xffffffffu;
+        if (f >= b) return K->count;
+        uint64_t nv = front ? ((f + 1) << 32) | b : (f << 32) | (b - 1);
+        if (atomic_compare_exchange_weak_explicit(&K->ends, &v, nv, memory_order_relaxed,
+                                                  memory_order_relaxed))
+            return (size_t)(front ? f : b - 1);
+    }
+}
+
+static void fail(crew *K, int w, cvt_status st)
+{
+    K->st[w] = st;
+    if (st == CVT_ERR_INTERNAL) {
+        const char *m = cvt_last_internal_error();
+        size_t l = strlen(m);
+        l = l < sizeof K->why[w] - 1 ? l : sizeof K->why[w] - 1;
+        memcpy(K->why[w], m, l), K->why[w][l] = 0;
+    }
+    atomic_store(&K->failed, 1);
+}
+
+/* Runs a phase: count pieces, job on every thread; the first failure's
+ * status (its internal error's place carried to the caller's thread). */
+static cvt_status run_phase(crew *K, size_t count, cvt_pool_fn job)
+{
+    K->count = count;
+    atomic_store(&K->next, 0);
+    for (int w = 0; w < K->threads; w++) K->st[w] = CVT_OK;
+    cvt_pool_run(K->c->pool, job, K);
+    for (int w = 0; w < K->threads; w++)
+        if (K->st[w] != CVT_OK) {
+            if (K->st[w] == CVT_ERR_INTERNAL) return cvt_internal_error_text(K->why[w]);
+            return K->st[w];
+        }
+    return CVT_OK;
+}
+
+static void job_certify(void *arg, int w)
+{
+    crew *K = arg;
+    builder *b = &K->W[w];
+    const size_t nt = b->dt->n_tri;
+    if (w) certify_clear(b);
+    for (size_t k; (k = next_piece(K)) < K->count;) {
+        size_t t0 = k * CERT_BLOCK, t1 = t0 + CERT_BLOCK < nt ? t0 + CERT_BLOCK : nt;
+        certify_block(b, t0, t1);
+    }
+}
+
+static void job_states(void *arg, int w)
+{
+    crew *K = arg;
+    builder *b = &K->W[w];
+    const size_t nt = b->dt->n_tri;
+    for (size_t k; (k = next_piece(K)) < K->count;)
+        certify_states(b, k * CERT_BLOCK, k * CERT_BLOCK + CERT_BLOCK < nt ? k * CERT_BLOCK + CERT_BLOCK : nt);
+}
+
+static void job_scan(void *arg, int w)
+{
+    crew *K = arg;
+    builder *b = &K->W[w];
+    const size_t nt = b->dt->n_tri;
+    for (size_t k; (k = next_piece(K)) < K->count;) {
+        size_t t1 = k * CERT_BLOCK + CERT_BLOCK < nt ? k * CERT_BLOCK + CERT_BLOCK : nt;
+        for (size_t t = k * CERT_BLOCK; t < t1; t++)
+            if (b->tstate[t] == TRI_CERT) tri_square(b, (cvt_idx)t);
+    }
+}
+
+static void job_cells(void *arg, int w)
+{
+    crew *K = arg;
+    builder *b = &K->W[w];
+    cvt_cells *own = b->c;
+    const size_t n = b->dt->n_points;
+    cvt_status st = cvt_cells_reserve_vertices(own, 0, 16 * (n / (size_t)K->threads) + 64);
+    if (st != CVT_OK) {
+        fail(K, w, st);
+        return;
+    }
+    /* counters in this thread's own variables (the crew's are on shared
+     * cache lines) */
+    size_t cur = 0, made = 0;
+    for (size_t k; (k = next_end(K, w == 0)) < K->count;) {
+        size_t i0 = k * K->piece, i1 = i0 + K->piece < n ? i0 + K->piece : n;
+        K->who[k] = (size_t)w, K->lo[k] = cur;
+        st = cells_range(b, i0, i1, K->c->start, &cur, &made);
+        K->hi[k] = cur;
+        if (st != CVT_OK) {
+            fail(K, w, st);
+            return;
+        }
+    }
+    K->made[w] = made;
+}
+
+/* Piece k of the cells copied to its place in the output, its rows
+ * moved with it. */
+static void job_join(void *arg, int w)
+{
+    (void)w;
+    crew *K = arg;
+    cvt_cells *c = K->c;
+    const size_t n = K->W[0].dt->n_points;
+    for (size_t k; (k = next_piece(K)) < K->count;) {
+        if (K->who[k] == 0) continue; /* made in place */
+        const cvt_cells *from = &c->work[K->who[k]];
+        const size_t lo = K->lo[k], m = K->hi[k] - lo, off = K->off[k];
+        memcpy(c->vx + off, from->vx + lo, m * sizeof *c->vx);
+        memcpy(c->vy + off, from->vy + lo, m * sizeof *c->vy);
+        size_t i1 = (k + 1) * K->piece < n ? (k + 1) * K->piece : n;
+        for (size_t i = k * K->piece; i < i1; i++) c->start[i] = (cvt_idx)(c->start[i] - lo + off);
+    }
+}
+
+/* The cells of B's triangulation on c's threads, every triangle's state
+ * first; left in the threads' arrays (the pieces of K) when join is 0,
+ * else joined in c's own, in generator order. */
+static cvt_status build_threaded(builder *B, crew *K, int join)
+{
+    const cvt_dt *dt = B->dt;
+    cvt_cells *c = B->c;
+    const size_t n = dt->n_points, nt = dt->n_tri;
+    const size_t nbt = (B->cnx + 1) * (B->cny + 1), nbf = (B->gr.nx + 1) * (B->gr.ny + 1);
+    /* the certificate: thread 0 marks on B's tables, the others on their
+     * own (in their tstart), added up after */
+    certify_clear(B);
+    for (int w = 0; w < K->threads; w++) {
+        K->W[w] = *B;
+        if (!w) continue;
+        cvt_cells *own = &c->work[w];
+        K->W[w].c = own;
+        if (nbt + nbf > own->cap_ts)
+            CVT_TRY(cvt_grow(own->alloc, (void **)&own->tstart, &own->cap_ts, nbt + nbf, sizeof(cvt_idx)));
+        K->W[w].fdiff = (int32_t *)(void *)own->tstart, K->W[w].gdiff = K->W[w].fdiff + nbt;
+    }
+    const size_t blocks = (nt + CERT_BLOCK - 1) / CERT_BLOCK;
+    CVT_TRY(run_phase(K, blocks, job_certify));
+    B->nfail = K->W[0].nfail;
+    for (int w = 1; w < K->threads; w++) {
+        const int32_t *f = K->W[w].fdiff, *g = K->W[w].gdiff;
+        for (size_t q = 0; q < nbt; q++) B->fdiff[q] += f[q];
+        for (size_t q = 0; q < nbf; q++) B->gdiff[q] += g[q];
+        B->nfail += K->W[w].nfail;
+    }
+    if (certify_gives_up(B)) {
+        CVT_TRY(run_phase(K, blocks, job_scan));
+    } else {
+        if (B->nfail) certify_tables(B);
+        for (int w = 0; w < K->threads; w++) K->W[w].nfail = B->nfail;
+        CVT_TRY(run_phase(K, blocks, job_states));
+    }
+    /* the cells, piece by piece; thread 0 too into arrays of its own, its
+     * marks B's (cleared by build_grid), the others' made when a flood
+     * first needs them */
+    const size_t pieces = (n + K->piece - 1) / K->piece;
+    if (4 * pieces > c->cap_parts) CVT_TRY(CVT_GROW(c->alloc, c->parts, c->cap_parts, 4 * pieces));
+    K->who = c->parts, K->lo = K->who + pieces, K->hi = K->lo + pieces, K->off = K->hi + pieces;
+    for (int w = 0; w < K->threads; w++) {
+        K->W[w].c = w || !join ? &c->work[w] : c;
+        K->W[w].marks_ready = 0;
+        if (w) K->W[w].vmark = K->W[w].tmark = NULL;
+    }
+    atomic_store(&K->ends, (uint64_t)pieces);
+    CVT_TRY(run_phase(K, pieces, job_cells));
+    c->n_clipped = 0;
+    for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w];
+    size_t total = 0;
+    for (size_t k = 0; k < pieces; k++) K->off[k] = total, total += K->hi[k] - K->lo[k];
+    K->count = pieces;
+    if (!join) return CVT_OK;
+    /* thread 0's pieces, from the front, are in place already */
+    size_t front = 0;
+    while (front < pieces && K->who[front] == 0) front++;
+    const size_t kept = front < pieces ? K->off[front] : total;
+    CVT_TRY(cvt_cells_reserve_vertices(c, kept, total - kept + 8));
+    CVT_TRY(run_phase(K, pieces, job_join));
+    c->start[n] = (cvt_idx)total;
+    return CVT_OK;
+}
+
+/* The cells of dt in generator order, which is taken to be local
+ * (neighbours near in memory), each cell written where it belongs; on
+ * c's threads when it has more than one (and there are enough cells),
+ * then left in their pieces (K) unless join. */
+static cvt_status build_in_order(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c, crew *K,
+                                 int join)
+{
+    size_t n = dt->n_points;
+    builder B;
+    CVT_TRY(builder_init(&B, dt, dom, c));
+    if (K) return build_threaded(&B, K, join);
+    CVT_TRY(cvt_cells_reserve_vertices(c, 0, 16 * n + 64));
+    states_serial(&B);
+    size_t cur = 0, made = 0;
+    CVT_TRY(cells_range(&B, 0, n, c->start, &cur, &made));
     c->start[n] = (cvt_idx)cur;
     c->n_clipped = made;
     return CVT_OK;
@@ -2534,10 +2860,70 @@ static cvt_status renumber(const cvt_dt *dt, cvt_cells *c, cvt_dt *S, cvt_idx **
     return CVT_OK;
 }
 
+/* The gather on threads (the cells left in their pieces by
+ * build_threaded, of the renumbered generators): each generator's row
+ * length first, then (after the prefix sums) its cell copied, both by
+ * pieces of generators. */
+static size_t made_length(const crew *K, size_t n, size_t j)
+{
+    size_t to = (j + 1) & (K->piece - 1) && j + 1 < n ? K->row[j + 1] : K->hi[j >> K->shift];
+    return to - K->row[j];
+}
+
+static void job_lengths(void *arg, int w)
+{
+    (void)w;
+    crew *K = arg;
+    cvt_cells *c = K->c;
+    const size_t n = K->W[0].dt->n_points;
+    for (size_t k; (k = next_piece(K)) < K->count;) {
+        size_t i1 = (k + 1) * K->piece < n ? (k + 1) * K->piece : n;
+        for (size_t i = k * K->piece; i < i1; i++) {
+            if (i + 32 < i1) __builtin_prefetch(K->row + K->inv[i + 32]);
+            c->start[i] = (cvt_idx)made_length(K, n, K->inv[i]);
+        }
+    }
+}
+
+static void job_gather(void *arg, int w)
+{
+    (void)w;
+    crew *K = arg;
+    cvt_cells *c = K->c;
+    const size_t n = K->W[0].dt->n_points;
+    for (size_t k; (k = next_piece(K)) < K->count;) {
+        size_t i1 = (k + 1) * K->piece < n ? (k + 1) * K->piece : n;
+        for (size_t i = k * K->piece; i < i1; i++) {
+            if (i + 32 < i1) __builtin_prefetch(K->row + K->inv[i + 32]);
+            if (i + 16 < i1) {
+                size_t j = K->inv[i + 16];
+                const cvt_cells *f = &c->work[K->who[j >> K->shift]];
+                __builtin_prefetch(f->vx + K->row[j]);
+                __builtin_prefetch(f->vy + K->row[j]);
+            }
+            size_t j = K->inv[i], pos = c->start[i], m = c->start[i + 1] - pos;
+            if (!m) continue;
+            const cvt_cells *f = &c->work[K->who[j >> K->shift]];
+            copy_cell(c->vx + pos, f->vx + K->row[j], m);
+            copy_cell(c->vy + pos, f->vy + K->row[j], m);
+        }
+    }
+}
+
 cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
 {
     size_t n = dt->n_points;
-    if (numbered_along_curve(dt->xy, n)) return build_in_order(dt, dom, c);
+    /* threads: a builder each (on this stack: its vectors want their
+     * alignment) */
+    builder W[CVT_POOL_MAX];
+    crew crew0, *K = NULL;
+    if (c->threads > 1 && c->pool && n >= MIN_THREADED) {
+        memset(&crew0, 0, sizeof crew0);
+        crew0.c = c, crew0.W = W, crew0.threads = c->threads, crew0.shift = piece_shift(n);
+        crew0.piece = (size_t)1 << crew0.shift;
+        K = &crew0;
+    }
+    if (numbered_along_curve(dt->xy, n)) return build_in_order(dt, dom, c, K, 1);
     /* generators numbered any other way: walking them in their own order
      * would jump across the triangulation at every cell, so the cells are
      * made for the triangulation renumbered in insertion order (every
@@ -2545,7 +2931,7 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
     cvt_dt S;
     cvt_idx *inv;
     CVT_TRY(renumber(dt, c, &S, &inv));
-    CVT_TRY(build_in_order(&S, dom, c));
+    CVT_TRY(build_in_order(&S, dom, c, K, 0));
     /* ...then moved into generator order in the scratch arrays, which
      * become the output (the two pairs of buffers swap roles): the rows
      * kept first (in S's order array, n + 1 words), then the cells gathered
@@ -2553,6 +2939,20 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
      * other (random reads, asked for ahead, cost less than random writes) */
     cvt_idx *row = S.order;
     memcpy(row, c->start, (n + 1) * sizeof *row);
+    if (K) {
+        /* on threads, from the pieces straight into the output */
+        K->row = row, K->inv = inv;
+        const size_t pieces = K->count;
+        CVT_TRY(run_phase(K, pieces, job_lengths));
+        size_t pos = 0;
+        for (size_t i = 0; i < n; i++) {
+            size_t m = c->start[i];
+            c->start[i] = (cvt_idx)pos, pos += m;
+        }
+        c->start[n] = (cvt_idx)pos;
+        CVT_TRY(cvt_cells_reserve_vertices(c, 0, pos + 8));
+        return run_phase(K, pieces, job_gather);
+    }
     size_t cur = row[n];
     if (cur + 8 > c->cap_s / 2) {
         size_t c1 = c->cap_s, c2 = c->cap_s;

@@ -20,6 +20,7 @@
 #include "cvt_pred.h"
 #include "harness.h"
 
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -1083,6 +1084,208 @@ static void test_certificate_one_flip(void)
     }
 }
 
+/* ---- threads: the same cells, bit for bit, on any number of them ---- */
+
+/* n points for set k of test_cells_threads, named in name. */
+static size_t thread_set(int k, double *xy, char *name, size_t len)
+{
+    cvt_rng r;
+    cvt_rng_seed(&r, 700 + (uint64_t)k);
+    size_t n = 0;
+    switch (k) {
+    case 0: /* numbered at random: renumbered, then gathered */
+        n = 40000;
+        for (size_t i = 0; i < 2 * n; i++) xy[i] = cvt_rng_uniform(&r);
+        snprintf(name, len, "random %zu", n);
+        break;
+    case 1: /* jittered grid, numbered along its rows (walked in place) */
+        n = 200 * 200;
+        for (size_t i = 0; i < n; i++) {
+            size_t x = i % 200, y = i / 200;
+            if (y % 2) x = 199 - x;
+            xy[2 * i] = ((double)x + 0.5 + 0.3 * (cvt_rng_uniform(&r) - 0.5)) / 200;
+            xy[2 * i + 1] = ((double)y + 0.5 + 0.3 * (cvt_rng_uniform(&r) - 0.5)) / 200;
+        }
+        snprintf(name, len, "jittered grid 200x200");
+        break;
+    case 2: /* a lattice: the certificate gives up, every square is scanned */
+        n = 150 * 150;
+        for (size_t i = 0; i < n; i++)
+            xy[2 * i] = (0.5 + (double)(i % 150)) / 150, xy[2 * i + 1] = (0.5 + (double)(i / 150)) / 150;
+        snprintf(name, len, "lattice 150x150");
+        break;
+    case 3: /* ties in a part only: some blocks give up */
+        n = 30000;
+        lattice_patch_points(xy, n, &r);
+        snprintf(name, len, "random %zu with a lattice patch", n);
+        break;
+    case 4: /* two tight clusters: the certificate floods, each thread with
+             * marks of its own */
+        n = 20000;
+        for (size_t i = 0; i < n; i++) {
+            double o = i < n / 2 ? 0.1 : 0.8;
+            xy[2 * i] = o + 1e-3 * cvt_rng_uniform(&r), xy[2 * i + 1] = o + 1e-3 * cvt_rng_uniform(&r);
+        }
+        snprintf(name, len, "two clusters of %zu", n / 2);
+        break;
+    default: /* ten vertical lines: long strips, danger boxes point by point */
+        n = 20000;
+        for (size_t i = 0; i < n; i++)
+            xy[2 * i] = 0.05 + 0.1 * (double)(i % 10), xy[2 * i + 1] = cvt_rng_uniform(&r);
+        snprintf(name, len, "ten lines of %zu", n / 10);
+        break;
+    }
+    return n;
+}
+
+static int same_cells(const cvt_cells *a, const cvt_cells *b, size_t n)
+{
+    return a->start[n] == b->start[n] && !memcmp(a->start, b->start, (n + 1) * sizeof *a->start) &&
+           !memcmp(a->vx, b->vx, a->start[n] * sizeof *a->vx) &&
+           !memcmp(a->vy, b->vy, a->start[n] * sizeof *a->vy) && a->n_clipped == b->n_clipped;
+}
+
+/* Every set built in the calling thread, and then on 2, 3 and 5 threads
+ * (the last one twice, its buffers reused), must give the same rows and
+ * the same vertices, bit for bit; the serial cells' areas add up to the
+ * domain's.  The sets take every way of the threaded build: a random
+ * numbering (renumbered, gathered from the threads' pieces), numbered
+ * along a curve (joined in place), a lattice (the certificate gives up),
+ * a lattice patch, two clusters (floods), ten lines. */
+static void test_cells_threads(void)
+{
+    double *xy = malloc(2 * 40000 * sizeof *xy);
+    cvt_domain dom;
+    cvt_domain_init(&dom, NULL);
+    CHECK_OK(cvt_domain_box(&dom, 0, 0, 1, 1));
+    for (int k = 0; k < 6; k++) {
+        char name[64];
+        size_t n = thread_set(k, xy, name, sizeof name);
+        cvt_dt dt;
+        cvt_cells one, many;
+        cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
+        cvt_cells_init(&one, NULL);
+        cvt_cells_init(&many, NULL);
+        CHECK_OK(cvt_dt_build(&dt, xy, n));
+        CHECK_OK(cvt_cells_build(&dt, &dom, &one));
+        double sum = 0, comp = 0;
+        for (size_t i = 0; i < n; i++) {
+            size_t a0 = one.start[i], an = one.start[i + 1] - a0;
+            double y = cvt_clip_area(one.vx + a0, one.vy + a0, an) - comp, t = sum + y;
+            comp = (t - sum) - y, sum = t;
+        }
+        CHECK_MSG(fabs(sum - 1) <= 1e-12, "%s: the cells' areas add up to %.17g", name, sum);
+        const int counts[] = {2, 3, 5, 5};
+        int differ = 0;
+        for (int q = 0; q < 4; q++) {
+            CHECK_OK(cvt_cells_set_threads(&many, counts[q]));
+            cvt_status s = cvt_cells_build(&dt, &dom, &many);
+            CHECK_MSG(s == CVT_OK, "%s, %d threads: %s (%s)", name, counts[q], cvt_status_str(s),
+                      s == CVT_ERR_INTERNAL ? cvt_last_internal_error() : "");
+            int same = s == CVT_OK && same_cells(&one, &many, n);
+            CHECK_MSG(same, "%s: %d threads give other cells", name, counts[q]);
+            differ += !same;
+        }
+        fprintf(stderr, "  %s: %u vertices, %s on 2, 3, 5 threads\n", name, one.start[n],
+                differ ? "OTHER CELLS" : "the same cells");
+        cvt_cells_free(&one);
+        cvt_cells_free(&many);
+        cvt_dt_free(&dt);
+    }
+    cvt_cells many;
+    cvt_cells_init(&many, NULL);
+    CHECK(cvt_cells_set_threads(&many, -1) == CVT_ERR_INPUT);
+    CHECK(cvt_cells_set_threads(&many, CVT_POOL_MAX + 1) == CVT_ERR_INPUT);
+    CHECK_OK(cvt_cells_set_threads(&many, 0));
+    CHECK(many.threads == cvt_pool_cpus() || (many.threads <= 1 && cvt_pool_cpus() == 1));
+    cvt_cells_free(&many);
+    cvt_domain_free(&dom);
+    free(xy);
+}
+
+/* An allocator, safe on several threads, that fails its k-th call and
+ * counts the blocks it has handed out and not had back. */
+typedef struct failing {
+    atomic_long calls, live;
+    long fail_at;
+} failing;
+
+static void *f_alloc(void *ctx, size_t size)
+{
+    failing *f = ctx;
+    if (atomic_fetch_add(&f->calls, 1) == f->fail_at) return NULL;
+    void *p = malloc(size);
+    if (p) atomic_fetch_add(&f->live, 1);
+    return p;
+}
+
+static void *f_realloc(void *ctx, void *p, size_t old, size_t size)
+{
+    (void)old;
+    failing *f = ctx;
+    if (atomic_fetch_add(&f->calls, 1) == f->fail_at) return NULL;
+    void *q = realloc(p, size);
+    if (q && !p) atomic_fetch_add(&f->live, 1);
+    return q;
+}
+
+static void f_free(void *ctx, void *p)
+{
+    failing *f = ctx;
+    if (p) atomic_fetch_sub(&f->live, 1);
+    free(p);
+}
+
+/* Out of memory on threads: the k-th allocation of setting the threads up
+ * and of two builds fails, for every k until none does; each call then
+ * answers CVT_ERR_NOMEM or succeeds with the serial cells, and nothing is
+ * left allocated after cvt_cells_free. */
+static void test_cells_threads_nomem(void)
+{
+    const size_t n = 20000;
+    double *xy = malloc(2 * n * sizeof *xy);
+    char name[64];
+    size_t got = thread_set(4, xy, name, sizeof name); /* two clusters: floods too */
+    CHECK(got == n);
+    cvt_domain dom;
+    cvt_domain_init(&dom, NULL);
+    CHECK_OK(cvt_domain_box(&dom, 0, 0, 1, 1));
+    cvt_dt dt;
+    cvt_cells one;
+    cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
+    cvt_cells_init(&one, NULL);
+    CHECK_OK(cvt_dt_build(&dt, xy, n));
+    CHECK_OK(cvt_cells_build(&dt, &dom, &one));
+    int done = 0, bad = 0;
+    long k;
+    for (k = 0; k < 400 && !done; k++) {
+        failing f;
+        atomic_init(&f.calls, 0), atomic_init(&f.live, 0), f.fail_at = k;
+        cvt_allocator a = {f_alloc, f_realloc, f_free, &f};
+        cvt_cells c;
+        cvt_cells_init(&c, &a);
+        cvt_status s = cvt_cells_set_threads(&c, 3);
+        int ok = s == CVT_OK;
+        for (int b = 0; b < 2 && s == CVT_OK; b++) {
+            s = cvt_cells_build(&dt, &dom, &c);
+            if (s == CVT_OK && !same_cells(&one, &c, n)) bad++;
+            ok = ok && s == CVT_OK;
+        }
+        if (s != CVT_OK && s != CVT_ERR_NOMEM) bad++;
+        done = ok;
+        cvt_cells_free(&c);
+        CHECK_MSG(atomic_load(&f.live) == 0, "allocation %ld failing: %ld blocks left", k,
+                  (long)atomic_load(&f.live));
+    }
+    CHECK_MSG(done, "still failing after %ld allocations", k);
+    CHECK_MSG(bad == 0, "%d builds gave another status or other cells", bad);
+    fprintf(stderr, "  every one of the first %ld allocations failed in turn\n", k - 1);
+    cvt_cells_free(&one);
+    cvt_dt_free(&dt);
+    cvt_domain_free(&dom);
+    free(xy);
+}
+
 int main(void)
 {
     RUN(test_bisector);
@@ -1095,5 +1298,7 @@ int main(void)
     RUN(test_cells_near_duplicates);
     RUN(test_certificate);
     RUN(test_certificate_one_flip);
+    RUN(test_cells_threads);
+    RUN(test_cells_threads_nomem);
     return harness_summary("test_cells_linf");
 }
