@@ -45,6 +45,7 @@ cvt_params cvt_params_default(void)
     p.tol = 0.0;
     p.degree = 5;
     p.centroids = CVT_CENTROIDS_SERIAL;
+    p.cell_threads = 1;
     return p;
 }
 
@@ -72,6 +73,8 @@ cvt_status cvt_lloyd_new(const cvt_params *p, const cvt_domain *dom,
     if (cvt_quadrature_rule(p->degree, &nq, &bary, &w) != CVT_OK)
         BAD("no quadrature rule of degree %d", p->degree);
     if (!dom->convex) BAD("the domain must be convex (holes come with conforming meshes)");
+    if (p->cell_threads < 0 || p->cell_threads > CVT_POOL_MAX)
+        BAD("the cells' thread count must be in [0, %d], got %d", (int)CVT_POOL_MAX, p->cell_threads);
     for (size_t i = 0; i < n; i++) {
         if (!isfinite(xy[2 * i]) || !isfinite(xy[2 * i + 1]))
             BAD("generator %zu is not finite", i + 1);
@@ -93,6 +96,7 @@ cvt_status cvt_lloyd_new(const cvt_params *p, const cvt_domain *dom,
     L->xy = cvt_alloc(p->alloc, 2 * n * sizeof *L->xy);
     L->perm = cvt_alloc(p->alloc, n * sizeof *L->perm);
     cvt_status s = L->xy && L->perm ? cvt_moments_reserve(&L->mom, n) : CVT_ERR_NOMEM;
+    if (s == CVT_OK) s = cvt_cells_set_threads(&L->cells, p->cell_threads);
     /* Renumber the generators along the triangulation's Hilbert order once:
      * every later phase then walks memory in spatial order (cells and
      * centroids run ~4x faster at 1e6 points than on randomly numbered

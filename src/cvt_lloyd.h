@@ -39,7 +39,8 @@ typedef struct cvt_iter_info {
     double max_move;      /* largest move / sqrt(area of its cell) */
     double t_triangulate, t_cells, t_centroids, t_move; /* seconds */
     /* the same phases in CPU seconds of the calling thread (the OpenCL
-     * path's centroids run on other threads and are not in c_centroids) */
+     * path's centroids run on other threads and are not in c_centroids,
+     * nor are the cells' other threads in c_cells) */
     double c_triangulate, c_cells, c_centroids, c_move;
     int repaired;         /* the triangulation was repaired by flips */
 } cvt_iter_info;
@@ -52,6 +53,10 @@ typedef struct cvt_params {
     cvt_centroid_path centroids;/* CVT_CENTROIDS_SERIAL */
     const char *cl_device;      /* NULL: CVT_CL_DEVICE or the first */
     int threads;                /* OpenCL compute units, 0 = all */
+    /* threads building the cells (cvt_cells_set_threads): 1, the calling
+     * thread (the default); k > 1, a pool of k; 0, one a processor.  The
+     * result is the same for every count */
+    int cell_threads;
     /* L-inf runs: also integrate the L-inf energy in every iteration
      * (cvt_iter_info.energy_inf).  Off by default: Lloyd does not need it,
      * and its diagonal splits of the fan triangles cost about as much again

@@ -63,14 +63,16 @@ static const char *USAGE_TRIANGULATE =
     "  --check  verify the triangulation with exact predicates (slow)\n";
 
 static const char *USAGE_VORONOI =
-    "usage: cvt voronoi [--norm l2|linf] [--domain D] [-o OUT] [--stats] IN\n"
+    "usage: cvt voronoi [--norm l2|linf] [--domain D] [--cell-threads N] [-o OUT] [--stats] IN\n"
     "       cvt voronoi --random N [--seed S] ...\n"
     "\n"
     "Voronoi cells of the points of IN, clipped to the domain D:\n"
     "  unit-square (default), box:X0,Y0,X1,Y1, or a convex polygon FILE.poly\n"
     "OUT by extension: .cells (one line per point, in input order: \"i k x1 y1 ... xk yk\",\n"
     "the cell counter-clockwise), .svg (a picture), .vtk (polygons).\n"
-    "Every point must lie in the domain; the first one outside is an error.\n";
+    "Every point must lie in the domain; the first one outside is an error.\n"
+    "--cell-threads N builds the cells on N threads (0: one a processor; default 1);\n"
+    "the cells are the same for every N.\n";
 
 static const char *USAGE_RUN =
     "usage: cvt run [OPTIONS]\n"
@@ -93,6 +95,8 @@ static const char *USAGE_RUN =
     "  --quadrature D          triangle quadrature degree (5)\n"
     "  --centroids P           serial | opencl | auto (serial)\n"
     "  --threads N             OpenCL compute units (all)\n"
+    "  --cell-threads N        threads building the Voronoi cells (1; 0: one a processor);\n"
+    "                          the result is the same for every N\n"
     "  --cl-device D           OpenCL device: index or name part (env CVT_CL_DEVICE)\n"
     "  -o OUT                  .xy generators, .msh (Gmsh 4.1, nodes and triangles),\n"
     "                          .vtk mesh, .cells\n"
@@ -282,12 +286,14 @@ typedef struct {
     size_t random_n;
     uint64_t seed;
     int stats, check;
+    int threads; /* voronoi: threads building the cells */
 } geo_opts;
 
 static void parse_geo(int argc, char **argv, geo_opts *o, int voronoi, const char *usage)
 {
     memset(o, 0, sizeof *o);
     o->seed = 1;
+    o->threads = 1;
     o->domain = "unit-square";
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
@@ -299,6 +305,8 @@ static void parse_geo(int argc, char **argv, geo_opts *o, int voronoi, const cha
         else if (!strcmp(a, "--stats")) o->stats = 1;
         else if (!strcmp(a, "--check")) o->check = 1;
         else if (voronoi && !strcmp(a, "--domain")) o->domain = NEXT();
+        else if (voronoi && !strcmp(a, "--cell-threads"))
+            o->threads = (int)parse_long(a, NEXT(), 0, CVT_POOL_MAX);
         else if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             fputs(usage, stdout);
             exit(0);
@@ -444,6 +452,8 @@ static int cmd_voronoi(int argc, char **argv)
     report_duplicates(&dt, o.in, o.stats);
     cvt_cells c;
     cvt_cells_init(&c, NULL);
+    s = cvt_cells_set_threads(&c, o.threads);
+    if (s != CVT_OK) die(2, "--cell-threads %d: %s", o.threads, cvt_status_str(s));
     double t0 = cvt_now();
     s = cvt_cells_build(&dt, &dom, &c);
     if (s != CVT_OK) die(2, "Voronoi cells: %s %s", cvt_status_str(s), cvt_last_internal_error());
@@ -601,6 +611,7 @@ static int cmd_run(int argc, char **argv)
             else if (!strcmp(v, "auto")) p.centroids = CVT_CENTROIDS_AUTO;
             else die(1, "--centroids: expected serial, opencl or auto, got '%s'", v);
         } else if (!strcmp(a, "--threads")) p.threads = (int)parse_long(a, NEXT(), 1, 4096);
+        else if (!strcmp(a, "--cell-threads")) p.cell_threads = (int)parse_long(a, NEXT(), 0, CVT_POOL_MAX);
         else if (!strcmp(a, "--cl-device")) p.cl_device = NEXT();
         else if (!strcmp(a, "-o")) out = NEXT();
         else if (!strcmp(a, "--svg")) svg = NEXT();

@@ -188,6 +188,30 @@ static void test_run(void)
     CHECK(run("run --init a.xy --iters 3 --quiet -o c.cells") == 0 && exists("c.cells"));
 }
 
+/* The cells' threads change nothing: an L-inf run on 1 and on 3 threads
+ * writes the same generators, and the Voronoi cells of 20000 random
+ * points (enough to be shared out) are the same file. */
+static void test_cell_threads(void)
+{
+    const char *a = "run --norm linf --size cross --points 20000 --iters 3 --quiet";
+    CHECK(run("%s --cell-threads 1 -o h1.xy", a) == 0);
+    CHECK(run("%s --cell-threads 3 -o h3.xy", a) == 0);
+    CHECK(run("voronoi --norm linf --random 20000 -o v1.cells") == 0);
+    CHECK(run("voronoi --norm linf --random 20000 --cell-threads 2 -o v2.cells") == 0);
+    CHECK(run("voronoi --norm linf --random 20000 --cell-threads 0 -o v0.cells") == 0);
+    const char *pairs[][2] = {{"h1.xy", "h3.xy"}, {"v1.cells", "v2.cells"}, {"v1.cells", "v0.cells"}};
+    for (int k = 0; k < 3; k++) {
+        size_t l1, l2;
+        char *x = slurp(pairs[k][0], &l1), *y = slurp(pairs[k][1], &l2);
+        CHECK_MSG(x && y && l1 == l2 && memcmp(x, y, l1) == 0, "%s and %s differ", pairs[k][0],
+                  pairs[k][1]);
+        free(x);
+        free(y);
+    }
+    EXPECT_FAIL(1, "--cell-threads", "run --cell-threads -1 --points 100");
+    EXPECT_FAIL(1, "--cell-threads", "voronoi --random 100 --cell-threads 65");
+}
+
 static void test_run_bad(void)
 {
     EXPECT_FAIL(1, "column", "run --size '0.01 + sinn(x)'");
@@ -240,6 +264,7 @@ int main(void)
     RUN(test_gmsh_reads);
     RUN(test_run);
     RUN(test_run_bad);
+    RUN(test_cell_threads);
     RUN(test_opencl_switch);
     char cmd[512];
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
