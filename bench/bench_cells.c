@@ -17,6 +17,11 @@
  * cells over that norm's triangulation (target <= 0.5); then the cells'
  * own cost in microseconds per cell, which does not move when the
  * triangulation gets faster.
+ * A second table builds the cells on threads (cvt_cells_set_threads: the
+ * thread count BENCH_THREADS, default one a processor) against one thread,
+ * in wall seconds (threads have no one CPU clock), with the triangulation
+ * of the same norm timed in the same run: the medians of RUNS builds,
+ * alternating.  Its ratio is the one a Lloyd run with --cell-threads sees.
  * Prints a markdown section.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -114,6 +119,44 @@ static timing measure(cvt_norm norm, const double *xy, size_t n, const cvt_domai
     return t;
 }
 
+typedef struct wall_timing {
+    double dt, one, many; /* median wall seconds: triangulation, cells 1 and k threads */
+    int ok;
+} wall_timing;
+
+/* RUNS rounds of: the triangulation, its cells on one thread, on k. */
+static wall_timing measure_threads(cvt_norm norm, const double *xy, size_t n,
+                                   const cvt_domain *dom, int k)
+{
+    wall_timing t = {0, 0, 0, 1};
+    double tdt[RUNS], t1[RUNS], tk[RUNS];
+    cvt_dt dt;
+    cvt_cells one, many;
+    cvt_dt_init(&dt, norm, NULL);
+    cvt_cells_init(&one, NULL);
+    cvt_cells_init(&many, NULL);
+    if (cvt_cells_set_threads(&many, k) != CVT_OK) t.ok = 0;
+    for (int r = 0; r < RUNS && t.ok; r++) {
+        double a = cvt_now();
+        cvt_status s = cvt_dt_build(&dt, xy, n);
+        double b = cvt_now();
+        if (s == CVT_OK) s = cvt_cells_build(&dt, dom, &one);
+        double c = cvt_now();
+        if (s == CVT_OK) s = cvt_cells_build(&dt, dom, &many);
+        double d = cvt_now();
+        if (s != CVT_OK) {
+            fprintf(stderr, "bench_cells: %s\n", cvt_status_str(s));
+            t.ok = 0;
+        }
+        tdt[r] = b - a, t1[r] = c - b, tk[r] = d - c;
+    }
+    if (t.ok) t.dt = median(tdt, RUNS), t.one = median(t1, RUNS), t.many = median(tk, RUNS);
+    cvt_cells_free(&one);
+    cvt_cells_free(&many);
+    cvt_dt_free(&dt);
+    return t;
+}
+
 static const char *verdict(double v, double target) { return v <= target ? "met" : "MISSED"; }
 
 int main(void)
@@ -157,6 +200,37 @@ int main(void)
         }
     }
     printf("\n%s\n\n", missed ? "Some targets missed (marked MISSED)." : "All targets met.");
+
+    int k = getenv("BENCH_THREADS") ? atoi(getenv("BENCH_THREADS")) : cvt_pool_cpus();
+    if (k < 2) k = 2;
+    printf("### The cells on %d threads\n\n", k);
+    printf("Median of %d rounds (triangulation, its cells on 1 thread, on %d), wall seconds; "
+           "the cells are the same on any number of threads.  us/cell: the cells' wall time a "
+           "cell; cells / dt: over the same norm's triangulation, timed in the same round "
+           "(target <= %.1f).\n\n", RUNS, k, TARGET_CELLS_RATIO);
+    printf("| points | n | norm | dt us/pt | cells us/cell, 1 thread | %d threads | speedup "
+           "| cells / dt, 1 thread | %d threads |\n", k, k);
+    printf("|---|---:|---|---:|---:|---:|---:|---:|---:|\n");
+    for (int kind = 0; kind < 2; kind++) {
+        for (size_t si = 0; si < n_sizes; si++) {
+            size_t n = sizes[si];
+            double *xy = make_set((set_kind)kind, &n, 1000 + si);
+            if (!xy) return 1;
+            for (int norm = 0; norm < 2; norm++) {
+                cvt_norm nm = norm ? CVT_NORM_LINF : CVT_NORM_L2;
+                wall_timing w = measure_threads(nm, xy, n, &dom, k);
+                if (!w.ok) return 1;
+                double r1 = w.one / w.dt, rk = w.many / w.dt;
+                printf("| %s | %zu | %s | %.3f | %.3f | %.3f | %.2f | %.2f (%s) | %.2f (%s) |\n",
+                       set_name[kind], n, norm ? "L-inf" : "L2", 1e6 * w.dt / (double)n,
+                       1e6 * w.one / (double)n, 1e6 * w.many / (double)n, w.one / w.many, r1,
+                       verdict(r1, TARGET_CELLS_RATIO), rk, verdict(rk, TARGET_CELLS_RATIO));
+                fflush(stdout);
+            }
+            free(xy);
+        }
+    }
+    printf("\n");
     cvt_domain_free(&dom);
     return 0;
 }
