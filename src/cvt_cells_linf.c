@@ -957,24 +957,18 @@ static cvt_status build_grid(builder *B, uint32_t **count)
         st[b + 1]++;
     }
     for (size_t b = 0; b < nbk; b++) st[b + 1] += st[b];
-    /* place with st[b] as the cursor, in insertion order (nearby points
-     * land near each other inside a bucket), then shift back; the bucket
-     * numbers move to count[] first, since id[] is overwritten */
+    /* place with st[b] as the cursor, in generator order (a bucket holds
+     * about one point, so the order inside one hardly matters; generator
+     * order reads memory in order, where insertion order jumped: 19 -> 5
+     * ns a point), then shift back; the bucket numbers move to count[]
+     * first, since id[] is overwritten */
     uint32_t *bk = *count;
     memcpy(bk, id, n * sizeof *bk);
-    for (size_t k = 0; k < n; k++) {
-        cvt_idx i = dt->order[k];
-        if (k + 16 < n) {
-            /* generator order is far from insertion order in memory */
-            cvt_idx f = dt->order[k + 16];
-            __builtin_prefetch(dt->dup_of + f);
-            __builtin_prefetch(bk + f);
-            __builtin_prefetch(xy + 2 * (size_t)f);
-        }
+    for (size_t i = 0; i < n; i++) {
         if (dt->dup_of[i] != i) continue;
         size_t q = st[bk[i]]++;
-        pts[2 * q] = xy[2 * (size_t)i], pts[2 * q + 1] = xy[2 * (size_t)i + 1];
-        id[q] = i;
+        pts[2 * q] = xy[2 * i], pts[2 * q + 1] = xy[2 * i + 1];
+        id[q] = (cvt_idx)i;
     }
     for (size_t b = nbk; b > 0; b--) st[b] = st[b - 1];
     st[0] = 0;
@@ -2799,6 +2793,102 @@ static cvt_status build_in_order(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
     return CVT_OK;
 }
 
+/* renumber's arrays, and its loops over [lo, hi): each writes what the
+ * others do not read until the next loop, so a loop may be split among
+ * threads at any points. */
+typedef struct renumbering {
+    const cvt_dt *dt;
+    size_t n, nq;
+    cvt_idx *iv, *ord, *dup, *vt, *tv;
+    double *xy;
+} renumbering;
+
+enum { RENUMBER_AHEAD = 16, RENUMBER_PIECE = 1 << 15 };
+
+/* the new numbers */
+static void renumber_numbers(const renumbering *R, size_t lo, size_t hi)
+{
+    const cvt_idx *order = R->dt->order;
+    for (size_t k = lo; k < hi; k++) {
+        if (k + RENUMBER_AHEAD < hi) __builtin_prefetch(R->iv + order[k + RENUMBER_AHEAD], 1);
+        R->iv[order[k]] = (cvt_idx)k, R->ord[k] = (cvt_idx)k;
+    }
+}
+
+/* the generators' data, read in their own order and written to their new
+ * places (random writes, asked for ahead, cost less here than random
+ * reads) */
+static void renumber_points(const renumbering *R, size_t lo, size_t hi)
+{
+    const cvt_dt *dt = R->dt;
+    for (size_t i = lo; i < hi; i++) {
+        if (i + RENUMBER_AHEAD < hi) {
+            size_t f = R->iv[i + RENUMBER_AHEAD];
+            __builtin_prefetch(R->xy + 2 * f, 1);
+            __builtin_prefetch(R->vt + f, 1);
+            __builtin_prefetch(R->dup + f, 1);
+        }
+        size_t k = R->iv[i];
+        R->xy[2 * k] = dt->xy[2 * i], R->xy[2 * k + 1] = dt->xy[2 * i + 1];
+        R->vt[k] = dt->vert_tri[i], R->dup[k] = dt->dup_of[i];
+    }
+}
+
+/* a duplicate's partner (rare), once every number is known */
+static void renumber_dups(const renumbering *R, size_t lo, size_t hi)
+{
+    const cvt_idx *order = R->dt->order;
+    for (size_t k = lo; k < hi; k++)
+        if (R->dup[k] != order[k]) R->dup[k] = R->iv[R->dup[k]];
+        else R->dup[k] = (cvt_idx)k;
+}
+
+/* the triangles' vertices (lo, hi count words of their array): the
+ * infinite vertex keeps its number (n), and so does anything that is not
+ * a generator's */
+static void renumber_triangles(const renumbering *R, size_t lo, size_t hi)
+{
+    const cvt_idx *src = R->dt->tri_v;
+    const size_t n = R->n;
+    for (size_t q = lo; q < hi; q++) {
+        if (q + 2 * RENUMBER_AHEAD < hi && src[q + 2 * RENUMBER_AHEAD] < n)
+            __builtin_prefetch(R->iv + src[q + 2 * RENUMBER_AHEAD]);
+        cvt_idx v = src[q];
+        R->tv[q] = v < n ? R->iv[v] : v;
+    }
+}
+
+/* One of renumber's loops on the crew's threads, by pieces. */
+typedef struct renumber_job {
+    crew *K;
+    const renumbering *R;
+    void (*loop)(const renumbering *, size_t, size_t);
+    size_t total;
+} renumber_job;
+
+static void job_renumber(void *arg, int w)
+{
+    (void)w;
+    const renumber_job *J = arg;
+    for (size_t k; (k = next_piece(J->K)) < J->K->count;) {
+        size_t lo = k * RENUMBER_PIECE, hi = lo + RENUMBER_PIECE < J->total ? lo + RENUMBER_PIECE : J->total;
+        J->loop(J->R, lo, hi);
+    }
+}
+
+static void renumber_loop(crew *K, const renumbering *R,
+                          void (*loop)(const renumbering *, size_t, size_t), size_t total)
+{
+    if (!K) {
+        loop(R, 0, total);
+        return;
+    }
+    renumber_job J = {K, R, loop, total};
+    K->count = (total + RENUMBER_PIECE - 1) / RENUMBER_PIECE;
+    atomic_store(&K->next, 0);
+    cvt_pool_run(K->c->pool, job_renumber, &J);
+}
+
 /* dt renumbered in its insertion order (each round follows a Hilbert
  * curve), into *S: coordinates, triangles' vertices, first triangles,
  * duplicates, and an order that is the identity; the triangles keep their
@@ -2806,8 +2896,9 @@ static cvt_status build_in_order(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
  * numbers as in dt (bit for bit the same).  The arrays live in the L2
  * path's scratch, c->tvx (coordinates) and c->tstart (words: inv, the
  * new number of each generator; order, n + 1 with room for the rows
- * after the build; duplicates; first triangles; vertices). */
-static cvt_status renumber(const cvt_dt *dt, cvt_cells *c, cvt_dt *S, cvt_idx **inv)
+ * after the build; duplicates; first triangles; vertices).  On the crew's
+ * threads when K is not NULL. */
+static cvt_status renumber(const cvt_dt *dt, cvt_cells *c, crew *K, cvt_dt *S, cvt_idx **inv)
 {
     const size_t n = dt->n_points, nq = 3 * (dt->n_tri + dt->n_ghost);
     const size_t words = n + (n + 1) + n + (n + 1) + nq;
@@ -2819,44 +2910,16 @@ static cvt_status renumber(const cvt_dt *dt, cvt_cells *c, cvt_dt *S, cvt_idx **
     }
     if (words > c->cap_ts)
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->tstart, &c->cap_ts, words, sizeof(cvt_idx)));
-    cvt_idx *iv = c->tstart, *ord = iv + n, *dup = ord + n + 1, *vt = dup + n, *tv = vt + n + 1;
-    double *xy = c->tvx;
-    const cvt_idx *order = dt->order;
-    enum { AHEAD = 16 };
-    /* the new numbers first, then the generators' data read in their own
-     * order and written to their new places (random writes, asked for
-     * ahead, cost less here than random reads); a duplicate's partner
-     * (rare) after, when every number is known */
-    for (size_t k = 0; k < n; k++) {
-        if (k + AHEAD < n) __builtin_prefetch(iv + order[k + AHEAD], 1);
-        iv[order[k]] = (cvt_idx)k, ord[k] = (cvt_idx)k;
-    }
-    for (size_t i = 0; i < n; i++) {
-        if (i + AHEAD < n) {
-            size_t f = iv[i + AHEAD];
-            __builtin_prefetch(xy + 2 * f, 1);
-            __builtin_prefetch(vt + f, 1);
-            __builtin_prefetch(dup + f, 1);
-        }
-        size_t k = iv[i];
-        xy[2 * k] = dt->xy[2 * i], xy[2 * k + 1] = dt->xy[2 * i + 1];
-        vt[k] = dt->vert_tri[i], dup[k] = dt->dup_of[i];
-    }
-    vt[n] = dt->vert_tri[n];
-    for (size_t k = 0; k < n; k++)
-        if (dup[k] != order[k]) dup[k] = iv[dup[k]];
-        else dup[k] = (cvt_idx)k;
-    /* the infinite vertex keeps its number (n), and so does anything that
-     * is not a generator's */
-    const cvt_idx *src = dt->tri_v;
-    for (size_t q = 0; q < nq; q++) {
-        if (q + 2 * AHEAD < nq && src[q + 2 * AHEAD] < n) __builtin_prefetch(iv + src[q + 2 * AHEAD]);
-        cvt_idx v = src[q];
-        tv[q] = v < n ? iv[v] : v;
-    }
+    renumbering R = {dt, n, nq, NULL, NULL, NULL, NULL, NULL, c->tvx};
+    R.iv = c->tstart, R.ord = R.iv + n, R.dup = R.ord + n + 1, R.vt = R.dup + n, R.tv = R.vt + n + 1;
+    renumber_loop(K, &R, renumber_numbers, n);
+    renumber_loop(K, &R, renumber_points, n);
+    R.vt[n] = dt->vert_tri[n];
+    renumber_loop(K, &R, renumber_dups, n);
+    renumber_loop(K, &R, renumber_triangles, nq);
     *S = *dt;
-    S->xy = xy, S->tri_v = tv, S->vert_tri = vt, S->dup_of = dup, S->order = ord;
-    *inv = iv;
+    S->xy = R.xy, S->tri_v = R.tv, S->vert_tri = R.vt, S->dup_of = R.dup, S->order = R.ord;
+    *inv = R.iv;
     return CVT_OK;
 }
 
@@ -2930,7 +2993,7 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
      * array they read is then local)... */
     cvt_dt S;
     cvt_idx *inv;
-    CVT_TRY(renumber(dt, c, &S, &inv));
+    CVT_TRY(renumber(dt, c, K, &S, &inv));
     CVT_TRY(build_in_order(&S, dom, c, K, 0));
     /* ...then moved into generator order in the scratch arrays, which
      * become the output (the two pairs of buffers swap roles): the rows
