@@ -13,10 +13,13 @@
  * triangulation, buffer sizing, the kernel's first launch) and is left out;
  * every figure is the median over the other iterations of all runs.
  *
- * Only the centroid phase runs on the device; triangulate, cells and move
- * are serial C, so they bound the whole iteration (Amdahl): with centroid
- * time c and the rest r, no number of compute units makes an iteration
- * faster than (r + c) / r.  The report gives that bound, the speed-up and
+ * The centroid phase runs on the device, and with u compute units the
+ * cells are built on u threads too (cvt_params.cell_threads: the L-inf
+ * cells share their work out, the L2 cells as far as cvt_cells does);
+ * triangulate and move are serial C, so they bound the whole iteration
+ * (Amdahl): with their time r and the rest c, no number of compute units
+ * makes an iteration faster than (r + c) / r.  The serial path builds the
+ * cells on one thread.  The report gives that bound, the speed-up and
  * parallel efficiency of every phase over one compute unit, and the speed-up
  * over the serial path.  Process CPU time per iteration (all threads,
  * PoCL's workers included) over wall time shows the parallelism reached.
@@ -208,6 +211,7 @@ static int run_cfg(const job *j, const cvt_domain *dom, const cvt_density *rho,
         p.degree = j->degree;
         p.centroids = c->units ? CVT_CENTROIDS_OPENCL : CVT_CENTROIDS_SERIAL;
         p.threads = c->units;
+        p.cell_threads = c->units ? c->units : 1;
         cvt_lloyd *L = NULL;
         char why[4096];
         if (cvt_lloyd_new(&p, dom, rho, xy, j->n, &L, why, sizeof why) != CVT_OK) {
@@ -332,6 +336,9 @@ static double rest_time(const cfg *c)
 {
     return c->med[PH_TRI] + c->med[PH_CELLS] + c->med[PH_MOVE];
 }
+
+/* The phases no configuration shares out: triangulate and move. */
+static double serial_time(const cfg *c) { return c->med[PH_TRI] + c->med[PH_MOVE]; }
 
 /* Sum of the four phase medians: the iteration as the phases see it. */
 static double phase_sum(const cfg *c) { return rest_time(c) + c->med[PH_CENT]; }
@@ -588,26 +595,28 @@ static void print_job(const job *j, int iters)
                r, tot, 100 * r / tot, tot / r);
     }
     if (one) {
-        double r = rest_time(one), tot = phase_sum(one);
-        printf("- OpenCL, 1 CU: serial phases %.3f s of %.3f s (%.0f%% serial fraction); "
-               "Amdahl bound on the iteration over 1 CU: %.2fx for any number of units",
+        double r = serial_time(one), tot = phase_sum(one);
+        printf("- OpenCL, 1 CU: serial phases (triangulate + move) %.3f s of %.3f s (%.0f%% "
+               "serial fraction; cells and centroids are shared out); Amdahl bound on the "
+               "iteration over 1 CU: %.2fx for any number of units",
                r, tot, 100 * r / tot, tot / r);
         if (best && best->units > 1)
             printf(", %.2fx predicted at %d CUs (measured %.2fx)",
-                   tot / (r + one->med[PH_CENT] / best->units), best->units,
+                   tot / (r + (one->med[PH_CELLS] + one->med[PH_CENT]) / best->units), best->units,
                    one->med[PH_ITER] / best->med[PH_ITER]);
         printf(".\n");
     }
     if (best) {
-        double r = rest_time(best), tot = phase_sum(best);
+        double r = serial_time(best), tot = phase_sum(best);
         printf("- At %d CU%s the iteration is %s: the serial phases are %.0f%% "
-               "of it (triangulate %.0f%%, cells %.0f%%, move %.0f%%), centroids %.0f%%.\n",
+               "of it (triangulate %.0f%%, move %.0f%%), cells (on %d thread%s) %.0f%%, "
+               "centroids %.0f%%.\n",
                best->units, best->units == 1 ? "" : "s",
-               r >= best->med[PH_CENT] ? "bound by the serial phases"
-                                       : "still dominated by the centroid phase",
-               100 * r / tot,
-               100 * best->med[PH_TRI] / tot, 100 * best->med[PH_CELLS] / tot,
-               100 * best->med[PH_MOVE] / tot, 100 * best->med[PH_CENT] / tot);
+               r >= best->med[PH_CENT] + best->med[PH_CELLS] ? "bound by the serial phases"
+                                                              : "still dominated by the shared-out phases",
+               100 * r / tot, 100 * best->med[PH_TRI] / tot, 100 * best->med[PH_MOVE] / tot,
+               best->units, best->units == 1 ? "" : "s", 100 * best->med[PH_CELLS] / tot,
+               100 * best->med[PH_CENT] / tot);
         printf("- Device: %s; the density %s.\n", best->backend,
                j->vectorised < 0  ? "was not compiled"
                : j->vectorised    ? "runs over vectors of cells in the kernel"
@@ -751,8 +760,10 @@ int main(int argc, char **argv)
     printf("Jobs: unit square, random initial generators (seed 1); *cross* is the "
            "built-in size field, *heavy* the size field `%s` (quadrature degree 10, "
            "where the centroid phase dominates). Iteration 1 of every run is a "
-           "warm-up and left out. Only the centroid phase runs on the OpenCL "
-           "device; triangulate, cells and move are serial C.\n\n", HEAVY_SIZE);
+           "warm-up and left out. The centroid phase runs on the OpenCL "
+           "device, and with u compute units the cells are built on u threads "
+           "(--cell-threads u; the serial path builds them on one); triangulate "
+           "and move are serial C.\n\n", HEAVY_SIZE);
     fflush(stdout);
 
     int max_samples = 0;
