@@ -993,6 +993,36 @@ static inline int near_edges(const builder *B, double x, double y)
     return (in[0] | in[1] | in[2] | in[3]) != 0;
 }
 
+/* 1 when the generator j at (dx, dy) from x_i takes nothing from a
+ * polygon inside the octagon, up to the clipping's tolerance, by the
+ * octagon's sides alone (no chain).  An aligned j (dx or dy zero) owns the
+ * half-plane beyond the line halfway (the tie rule), which the polygon
+ * must not cross by more than tol (octagon_inside's test of that line).
+ * Any other j takes y only if |y - x_j| < |y| or the two are equal (a set
+ * of no area: their bisector is a curve), and |y - x_j| >= dx - y_x >= |y|
+ * wherever dx >= y_x + |y| = max(2 y_x, y_x + y_y, y_x - y_y, 0)
+ * (danger_box's sides, likewise on the other three); with dx short of the
+ * polygon's largest y_x + |y| by at most 2 tol, what j could take is a
+ * sliver within tol of the polygon's side, which the clipping's tolerance
+ * leaves alone too.  Points at just that reach are the usual case on
+ * lines of shared coordinates, where cells end on the line halfway to the
+ * next one: each of them had its chain made and tested. */
+static inline __attribute__((always_inline)) int cannot_reach(const octagon *o, double dx,
+                                                              double dy, double tol)
+{
+    const double *s = o->s, t2 = 2 * tol;
+#define MAX2(a, b) ((a) > (b) ? (a) : (b))
+#define MAX4(a, b, c, d) MAX2(MAX2(a, b), MAX2(c, d))
+    if (dy == 0) return dx > 0 ? dx + t2 >= 2 * s[0] : dx < 0 && t2 - dx >= 2 * s[1];
+    if (dx == 0) return dy > 0 ? dy + t2 >= 2 * s[2] : t2 - dy >= 2 * s[3];
+    return (dx > 0 && dx + t2 >= MAX4(2 * s[0], s[4], s[5], 0.0)) ||
+           (dx < 0 && t2 - dx >= MAX4(2 * s[1], s[6], s[7], 0.0)) ||
+           (dy > 0 && dy + t2 >= MAX4(2 * s[2], s[4], s[6], 0.0)) ||
+           (dy < 0 && t2 - dy >= MAX4(2 * s[3], s[5], s[7], 0.0));
+#undef MAX4
+#undef MAX2
+}
+
 /* Cuts *a by D_ij, j = the generator at xj, unless the octagon (of *a, or
  * of a polygon holding it) shows that j takes nothing.  *cut says if the
  * polygon may have changed. */
@@ -1002,8 +1032,9 @@ static inline cvt_status cut_by(builder *B, poly *a, poly *b, const double *g, c
     chain ch;
     *cut = 0;
     if (o && B->neb && !near_edges(B, xj[0] - g[0], xj[1] - g[1])) return CVT_OK;
-    make_chain(g, xj, g[0], g[1], &ch);
     if (o && !B->oct_ok) octagon_of(a, o), B->oct_ok = 1;
+    if (o && cannot_reach(o, xj[0] - g[0], xj[1] - g[1], B->tol)) return CVT_OK;
+    make_chain(g, xj, g[0], g[1], &ch);
     if (o && octagon_inside(o, &ch, B->tol)) return CVT_OK;
     CVT_TRY(room_for_cut(B->c, a, b));
     *cut = clip_dominance(a, b, &ch, B->tol, o == NULL);
@@ -2245,6 +2276,9 @@ static inline cvt_status candidate(builder *B, poly *a, poly *b, const double *g
     const grid *gr = &B->gr;
     double dx = gr->xy[2 * q] - g[0], dy = gr->xy[2 * q + 1] - g[1];
     if (dx < box[0] || dx > box[1] || dy < box[2] || dy > box[3]) return CVT_OK;
+    /* at the box's very edge (lines of shared coordinates put whole lines
+     * there): cannot_reach, before the ring is looked at */
+    if (B->oct_ok && cannot_reach(o, dx, dy, B->tol)) return CVT_OK;
     if (in_list(B->c->fan, m, gr->id[q])) return CVT_OK;
     int cut;
     CVT_TRY(cut_by(B, a, b, g, gr->xy + 2 * q, o, &cut));
