@@ -56,6 +56,8 @@ typedef struct cvt_cells {
     int threads;
     size_t *parts;
     size_t cap_parts;
+    unsigned char *crew_mem; /* the L-inf build's per-thread state */
+    size_t cap_crew_mem;
 } cvt_cells;
 
 void cvt_cells_init(cvt_cells *c, const cvt_allocator *a);

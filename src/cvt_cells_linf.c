@@ -2605,7 +2605,7 @@ typedef struct crew {
     size_t *who, *lo, *hi, *off;
     size_t made[CVT_POOL_MAX];
     cvt_status st[CVT_POOL_MAX];
-    char why[CVT_POOL_MAX][256];
+    char why[256]; /* the first internal error's place */
     /* the gather (generators numbered at random) */
     const cvt_idx *row, *inv;
 } crew;
@@ -2637,13 +2637,13 @@ static size_t next_end(crew *K, int front)
 static void fail(crew *K, int w, cvt_status st)
 {
     K->st[w] = st;
-    if (st == CVT_ERR_INTERNAL) {
+    /* the first failure only writes why */
+    if (atomic_exchange(&K->failed, 1) == 0 && st == CVT_ERR_INTERNAL) {
         const char *m = cvt_last_internal_error();
         size_t l = strlen(m);
-        l = l < sizeof K->why[w] - 1 ? l : sizeof K->why[w] - 1;
-        memcpy(K->why[w], m, l), K->why[w][l] = 0;
+        l = l < sizeof K->why - 1 ? l : sizeof K->why - 1;
+        memcpy(K->why, m, l), K->why[l] = 0;
     }
-    atomic_store(&K->failed, 1);
 }
 
 /* Runs a phase: count pieces, job on every thread; the first failure's
@@ -2653,13 +2653,16 @@ static cvt_status run_phase(crew *K, size_t count, cvt_pool_fn job)
     K->count = count;
     atomic_store(&K->next, 0);
     for (int w = 0; w < K->threads; w++) K->st[w] = CVT_OK;
+    K->why[0] = 0;
     cvt_pool_run(K->c->pool, job, K);
+    if (!atomic_load(&K->failed)) return CVT_OK;
+    /* an internal error first (its place is kept), else the first status */
     for (int w = 0; w < K->threads; w++)
-        if (K->st[w] != CVT_OK) {
-            if (K->st[w] == CVT_ERR_INTERNAL) return cvt_internal_error_text(K->why[w]);
-            return K->st[w];
-        }
-    return CVT_OK;
+        if (K->st[w] == CVT_ERR_INTERNAL)
+            return cvt_internal_error_text(K->why[0] ? K->why : "cvt_cells_linf.c: in a worker");
+    for (int w = 0; w < K->threads; w++)
+        if (K->st[w] != CVT_OK) return K->st[w];
+    return CVT_ERR_INTERNAL;
 }
 
 static void job_certify(void *arg, int w)
@@ -3010,11 +3013,14 @@ static void job_gather(void *arg, int w)
 cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
 {
     size_t n = dt->n_points;
-    /* threads: a builder each (on this stack: its vectors want their
-     * alignment) */
-    builder W[CVT_POOL_MAX];
+    /* threads: a builder each, in c's memory (not on the caller's stack,
+     * which may be small), each on cache lines of its own */
     crew crew0, *K = NULL;
     if (c->threads > 1 && c->pool && n >= MIN_THREADED) {
+        const size_t need = (size_t)c->threads * sizeof(builder) + 64;
+        if (need > c->cap_crew_mem)
+            CVT_TRY(cvt_grow(c->alloc, (void **)&c->crew_mem, &c->cap_crew_mem, need, 1));
+        builder *W = (builder *)(void *)(((uintptr_t)c->crew_mem + 63) & ~(uintptr_t)63);
         memset(&crew0, 0, sizeof crew0);
         crew0.c = c, crew0.W = W, crew0.threads = c->threads, crew0.shift = piece_shift(n);
         crew0.piece = (size_t)1 << crew0.shift;
