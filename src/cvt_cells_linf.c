@@ -2634,6 +2634,12 @@ static size_t next_end(crew *K, int front)
     }
 }
 
+/* The end of piece k of the cells' n generators (it begins at k piece). */
+static inline size_t piece_end(const crew *K, size_t k, size_t n)
+{
+    return (k + 1) * K->piece < n ? (k + 1) * K->piece : n;
+}
+
 static void fail(crew *K, int w, cvt_status st)
 {
     K->st[w] = st;
@@ -2713,7 +2719,7 @@ static void job_cells(void *arg, int w)
      * cache lines) */
     size_t cur = 0, made = 0;
     for (size_t k; (k = next_end(K, w == 0)) < K->count;) {
-        size_t i0 = k * K->piece, i1 = i0 + K->piece < n ? i0 + K->piece : n;
+        size_t i0 = k * K->piece, i1 = piece_end(K, k, n);
         K->who[k] = (size_t)w, K->lo[k] = cur;
         st = cells_range(b, i0, i1, K->c->start, &cur, &made);
         K->hi[k] = cur;
@@ -2739,7 +2745,7 @@ static void job_join(void *arg, int w)
         const size_t lo = K->lo[k], m = K->hi[k] - lo, off = K->off[k];
         memcpy(c->vx + off, from->vx + lo, m * sizeof *c->vx);
         memcpy(c->vy + off, from->vy + lo, m * sizeof *c->vy);
-        size_t i1 = (k + 1) * K->piece < n ? (k + 1) * K->piece : n;
+        size_t i1 = piece_end(K, k, n);
         for (size_t i = k * K->piece; i < i1; i++) c->start[i] = (cvt_idx)(c->start[i] - lo + off);
     }
 }
@@ -2977,7 +2983,7 @@ static void job_lengths(void *arg, int w)
     cvt_cells *c = K->c;
     const size_t n = K->W[0].dt->n_points;
     for (size_t k; (k = next_piece(K)) < K->count;) {
-        size_t i1 = (k + 1) * K->piece < n ? (k + 1) * K->piece : n;
+        size_t i1 = piece_end(K, k, n);
         for (size_t i = k * K->piece; i < i1; i++) {
             if (i + 32 < i1) __builtin_prefetch(K->row + K->inv[i + 32]);
             c->start[i] = (cvt_idx)made_length(K, n, K->inv[i]);
@@ -2992,7 +2998,7 @@ static void job_gather(void *arg, int w)
     cvt_cells *c = K->c;
     const size_t n = K->W[0].dt->n_points;
     for (size_t k; (k = next_piece(K)) < K->count;) {
-        size_t i1 = (k + 1) * K->piece < n ? (k + 1) * K->piece : n;
+        size_t i1 = piece_end(K, k, n);
         for (size_t i = k * K->piece; i < i1; i++) {
             if (i + 32 < i1) __builtin_prefetch(K->row + K->inv[i + 32]);
             if (i + 16 < i1) {
