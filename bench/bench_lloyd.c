@@ -14,6 +14,11 @@
  * path runs on that thread, so a wall time well above the CPU time means
  * the machine was busy, and the CPU figures are the ones to compare.
  *
+ * A second table runs the same jobs with the cells built on one thread and
+ * on BENCH_THREADS (default one a processor; cvt_params.cell_threads), in
+ * wall time, the iteration's and the cells' (t_cells): threads have no one
+ * CPU clock.
+ *
  * BENCH_QUICK=1: N = 2e3 and 1e4, fewer iterations (a smoke test).
  * BENCH_SIZES=1e4,1e5 overrides the sizes.  Prints a markdown section.
  */
@@ -25,6 +30,7 @@
 #include <time.h>
 
 #include "cvt_lloyd.h"
+#include "cvt_pool.h"
 
 enum { MAX_TIMED = 16, MAX_SIZES = 8 };
 
@@ -96,15 +102,17 @@ static int parse_sizes(const char *s, size_t *out, int cap)
 typedef struct job_fig {
     int timed;
     double iter, cpu, tri, cells, cent, move; /* medians, seconds */
+    double wcells;                            /* the cells' wall time, median */
 } job_fig;
 
 /* Runs one job; 0 on success, else prints why to stderr and returns 1. */
 static int run_job(const cvt_domain *dom, const cvt_density *rho,
                    const double *xy, size_t n, cvt_norm norm, int warm,
-                   int timed, job_fig *f)
+                   int timed, int cell_threads, job_fig *f)
 {
     cvt_params p = cvt_params_default();
     p.norm = norm;
+    p.cell_threads = cell_threads;
     p.iters = warm + timed;
     p.centroids = CVT_CENTROIDS_SERIAL;
     cvt_lloyd *L = NULL;
@@ -114,7 +122,7 @@ static int run_job(const cvt_domain *dom, const cvt_density *rho,
         return 1;
     }
     double it[MAX_TIMED], cpu[MAX_TIMED], tri[MAX_TIMED], cel[MAX_TIMED],
-        cen[MAX_TIMED], mov[MAX_TIMED];
+        cen[MAX_TIMED], mov[MAX_TIMED], wcel[MAX_TIMED];
     for (int k = 0; k < warm + timed; k++) {
         cvt_iter_info info;
         double w0 = cvt_now(), c0 = thread_cpu();
@@ -132,6 +140,7 @@ static int run_job(const cvt_domain *dom, const cvt_density *rho,
         cpu[j] = c1 - c0;
         tri[j] = info.c_triangulate;
         cel[j] = info.c_cells;
+        wcel[j] = info.t_cells;
         cen[j] = info.c_centroids;
         mov[j] = info.c_move;
     }
@@ -143,6 +152,7 @@ static int run_job(const cvt_domain *dom, const cvt_density *rho,
     f->cells = median(cel, timed);
     f->cent = median(cen, timed);
     f->move = median(mov, timed);
+    f->wcells = median(wcel, timed);
     return 0;
 }
 
@@ -210,7 +220,7 @@ int main(void)
                 cvt_norm nm = norm ? CVT_NORM_LINF : CVT_NORM_L2;
                 int timed = quick ? 3 : (norm && n >= 500000) ? 3 : 5;
                 job_fig f;
-                if (run_job(&dom, rho, xy, n, nm, warm, timed, &f)) {
+                if (run_job(&dom, rho, xy, n, nm, warm, timed, 1, &f)) {
                     failed = 1;
                     continue;
                 }
@@ -242,6 +252,48 @@ int main(void)
     printf("\nLoad average (1 min) at the end: %.2f. Times in milliseconds; "
            "the phases need not add up to the iteration exactly (medians are "
            "taken separately).\n\n", load_avg());
+
+    int k = getenv("BENCH_THREADS") ? atoi(getenv("BENCH_THREADS")) : cvt_pool_cpus();
+    if (k < 2) k = 2;
+    printf("### The cells on %d threads (--cell-threads %d)\n\n", k, k);
+    printf("The same jobs, wall milliseconds: the iteration and its cells phase "
+           "(cvt_iter_info.t_cells) with the cells on 1 thread and on %d; the "
+           "generators are the same bit for bit either way.\n\n", k);
+    printf("| N | density | norm | iteration, 1 thread | %d threads | cells, 1 thread "
+           "| %d threads | cells speed-up |\n|---|---|---|---|---|---|---|---|\n", k, k);
+    for (int si = 0; si < n_sizes; si++) {
+        size_t n = sizes[si];
+        for (int fi = 0; fi < 2; fi++) {
+            cvt_density *rho = NULL;
+            cvt_density_error derr;
+            double *xy = NULL;
+            if (cvt_density_new(fields[fi].text, fields[fi].kind, NULL, &rho, &derr) != CVT_OK ||
+                cvt_lloyd_sample(&dom, rho, n, 1, NULL, &xy) != CVT_OK) {
+                cvt_density_delete(rho);
+                failed = 1;
+                continue;
+            }
+            for (int norm = 0; norm <= 1; norm++) {
+                cvt_norm nm = norm ? CVT_NORM_LINF : CVT_NORM_L2;
+                int timed = quick ? 3 : (norm && n >= 500000) ? 3 : 5;
+                job_fig one, many;
+                if (run_job(&dom, rho, xy, n, nm, warm, timed, 1, &one) ||
+                    run_job(&dom, rho, xy, n, nm, warm, timed, k, &many)) {
+                    failed = 1;
+                    continue;
+                }
+                char nb[32];
+                printf("| %s | %s | %s | %.2f | %.2f | %.2f | %.2f | %.2f |\n",
+                       size_str(n, nb, sizeof nb), fields[fi].text, norm ? "Linf" : "L2",
+                       1e3 * one.iter, 1e3 * many.iter, 1e3 * one.wcells, 1e3 * many.wcells,
+                       one.wcells / many.wcells);
+                fflush(stdout);
+            }
+            cvt_free(NULL, xy);
+            cvt_density_delete(rho);
+        }
+    }
+    printf("\n");
     cvt_domain_free(&dom);
     return failed;
 }
