@@ -1192,6 +1192,41 @@ static void test_cells_threads(void)
         cvt_cells_free(&many);
         cvt_dt_free(&dt);
     }
+    {
+        /* a convex polygon (a hexagon), not a box: the cells' domain test
+         * on every thread */
+        double loop[12];
+        for (int k = 0; k < 6; k++)
+            loop[2 * k] = 0.5 + 0.5 * cos(k * 1.0471975511965976), loop[2 * k + 1] = 0.5 + 0.5 * sin(k * 1.0471975511965976);
+        const double *lp[1] = {loop};
+        size_t cnt[1] = {6}, bl, bv;
+        cvt_domain hex;
+        cvt_domain_init(&hex, NULL);
+        CHECK_OK(cvt_domain_polygon(&hex, 1, lp, cnt, &bl, &bv));
+        cvt_rng r;
+        cvt_rng_seed(&r, 77);
+        size_t n = 20000, k = 0;
+        while (k < n) {
+            double p[2] = {cvt_rng_uniform(&r), cvt_rng_uniform(&r)};
+            if (cvt_domain_contains(&hex, p)) xy[2 * k] = p[0], xy[2 * k + 1] = p[1], k++;
+        }
+        cvt_dt dt;
+        cvt_cells one, many;
+        cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
+        cvt_cells_init(&one, NULL);
+        cvt_cells_init(&many, NULL);
+        CHECK_OK(cvt_dt_build(&dt, xy, n));
+        CHECK_OK(cvt_cells_build(&dt, &hex, &one));
+        CHECK_OK(cvt_cells_set_threads(&many, 3));
+        CHECK_OK(cvt_cells_build(&dt, &hex, &many));
+        CHECK_MSG(same_cells(&one, &many, n), "a hexagon: 3 threads give other cells");
+        fprintf(stderr, "  %zu points in a hexagon: %s on 3 threads\n", n,
+                same_cells(&one, &many, n) ? "the same cells" : "OTHER CELLS");
+        cvt_cells_free(&one);
+        cvt_cells_free(&many);
+        cvt_dt_free(&dt);
+        cvt_domain_free(&hex);
+    }
     cvt_cells many;
     cvt_cells_init(&many, NULL);
     CHECK(cvt_cells_set_threads(&many, -1) == CVT_ERR_INPUT);
