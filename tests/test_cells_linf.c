@@ -1196,8 +1196,10 @@ static void test_cells_threads(void)
         /* a convex polygon (a hexagon), not a box: the cells' domain test
          * on every thread */
         double loop[12];
-        for (int k = 0; k < 6; k++)
-            loop[2 * k] = 0.5 + 0.5 * cos(k * 1.0471975511965976), loop[2 * k + 1] = 0.5 + 0.5 * sin(k * 1.0471975511965976);
+        for (int k = 0; k < 6; k++) {
+            double a = k * 1.0471975511965976; /* k pi / 3 */
+            loop[2 * k] = 0.5 + 0.5 * cos(a), loop[2 * k + 1] = 0.5 + 0.5 * sin(a);
+        }
         const double *lp[1] = {loop};
         size_t cnt[1] = {6}, bl, bv;
         cvt_domain hex;
