@@ -11,7 +11,9 @@
  * Generators numbered along a curve are walked in their own order
  * (fill_direct); any other numbering is walked in the triangulation's
  * insertion order, each cell written to its row laid out beforehand
- * (fill_scattered).  Both give the same cells, bit for bit.
+ * (fill_scattered).  Both give the same cells, bit for bit.  On threads
+ * (cvt_cells_set_threads) the work is shared out by fixed pieces, and the
+ * cells are the same again (see build_threaded).
  *
  * L-infinity cells live in cvt_cells_linf.c.
  */
@@ -21,6 +23,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdatomic.h>
 #include <string.h>
 
 #define NXT(i) ((i) == 2 ? 0 : (i) + 1)
@@ -257,11 +260,11 @@ static int walk_row(const cvt_dt *dt, const double *cc, double tol, cvt_idx i, c
 }
 
 /* Is the fan's cell unbounded or reaching out of the domain? */
-static int fan_clipped(const cvt_cells *c, size_t m, int ghost)
+static int fan_clipped(const unsigned char *cc_in, const cvt_idx *fan, size_t m, int ghost)
 {
     if (ghost) return 1;
     for (size_t f = 0; f < m; f++)
-        if (!c->cc_in[c->fan[f]]) return 1;
+        if (!cc_in[fan[f]]) return 1;
     return 0;
 }
 
@@ -276,7 +279,7 @@ static cvt_status l2_cell(const cvt_dt *dt, const cvt_domain *dom, cvt_idx i, do
     size_t m = walk_fan(dt, i, dt->vert_tri[i], c, &ghost, &st);
     CVT_TRY(st);
     CVT_ASSERT(m >= 2);
-    *clipped = fan_clipped(c, m, ghost);
+    *clipped = fan_clipped(c->cc_in, c->fan, m, ghost);
     if (*clipped) {
         CVT_TRY(clip_cell(dt, dom, i, m, tol, c, px, py, nk));
         const double gx = dt->xy[2 * (size_t)i], gy = dt->xy[2 * (size_t)i + 1];
@@ -308,37 +311,61 @@ static int coherent(const double *xy, size_t n)
     return walk < 8.0 * spacing * (double)(n - 1);
 }
 
+/* The cell of generator i (not a duplicate) written at *cur of c's
+ * vertices (*cur moved past it), made in c's scratch from the
+ * circumcentres in sh; *clipped counts it when it needed the clip. */
+static CELL_INLINE cvt_status put_cell(const cvt_dt *dt, const cvt_domain *dom,
+                                       const cvt_cells *sh, cvt_cells *c, double tol, cvt_idx i,
+                                       size_t *cur, size_t *clipped)
+{
+    int ghost;
+    cvt_status st;
+    size_t m = walk_fan(dt, i, dt->vert_tri[i], c, &ghost, &st);
+    CVT_TRY(st);
+    CVT_ASSERT(m >= 2);
+    if (fan_clipped(sh->cc_in, c->fan, m, ghost)) {
+        double *ax, *ay;
+        size_t k;
+        CVT_TRY(clip_cell(dt, dom, i, m, tol, c, &ax, &ay, &k));
+        CVT_TRY(cvt_cells_reserve_vertices(c, *cur, k));
+        const double gx = dt->xy[2 * (size_t)i], gy = dt->xy[2 * (size_t)i + 1];
+        double *vx = c->vx + *cur, *vy = c->vy + *cur;
+        for (size_t q = 0; q < k; q++) vx[q] = ax[q] + gx, vy[q] = ay[q] + gy;
+        *cur += k;
+        ++*clipped;
+        return CVT_OK;
+    }
+    CVT_TRY(cvt_cells_reserve_vertices(c, *cur, m));
+    *cur += fan_vertices(sh->cc, c->fan, m, tol, c->vx + *cur, c->vy + *cur);
+    return CVT_OK;
+}
+
+/* The cells of generators i0 .. i1 - 1 one after the other into c's
+ * vertices from *cur on, each row's start (in c's vertices) in start[i]. */
+static cvt_status cells_range(const cvt_dt *dt, const cvt_domain *dom, const cvt_cells *sh,
+                              cvt_cells *c, double tol, size_t i0, size_t i1, cvt_idx *start,
+                              size_t *cur, size_t *clipped)
+{
+    size_t at = *cur, made = *clipped;
+    for (size_t i = i0; i < i1; i++) {
+        start[i] = (cvt_idx)at;
+        if (dt->dup_of[i] != i) continue;
+        CVT_TRY(put_cell(dt, dom, sh, c, tol, (cvt_idx)i, &at, &made));
+    }
+    *cur = at, *clipped = made;
+    return CVT_OK;
+}
+
 /* Generators numbered along a curve: the cells one by one in their own
  * order, each written where the last one ended. */
 static cvt_status fill_direct(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
                               double tol)
 {
-    size_t n = dt->n_points;
+    size_t n = dt->n_points, cur = 0, made = 0;
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, 6 * n + 64));
-    size_t cur = 0;
-    for (size_t i = 0; i < n; i++) {
-        c->start[i] = (cvt_idx)cur;
-        if (dt->dup_of[i] != i) continue;
-        int ghost;
-        cvt_status st;
-        size_t m = walk_fan(dt, (cvt_idx)i, dt->vert_tri[i], c, &ghost, &st);
-        CVT_TRY(st);
-        CVT_ASSERT(m >= 2);
-        if (fan_clipped(c, m, ghost)) {
-            double *ax, *ay;
-            size_t k;
-            CVT_TRY(clip_cell(dt, dom, (cvt_idx)i, m, tol, c, &ax, &ay, &k));
-            CVT_TRY(cvt_cells_reserve_vertices(c, cur, k));
-            const double gx = dt->xy[2 * i], gy = dt->xy[2 * i + 1];
-            for (size_t q = 0; q < k; q++) c->vx[cur + q] = ax[q] + gx, c->vy[cur + q] = ay[q] + gy;
-            cur += k;
-            c->n_clipped++;
-            continue;
-        }
-        CVT_TRY(cvt_cells_reserve_vertices(c, cur, m));
-        cur += fan_vertices(c->cc, c->fan, m, tol, c->vx + cur, c->vy + cur);
-    }
+    CVT_TRY(cells_range(dt, dom, c, c, tol, 0, n, c->start, &cur, &made));
     c->start[n] = (cvt_idx)cur;
+    c->n_clipped = made;
     return CVT_OK;
 }
 
@@ -505,6 +532,346 @@ static cvt_status fill_scattered(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
     return CVT_OK;
 }
 
+/* Each circumcentre of triangles t0 .. t1 - 1, and whether it lies in the
+ * domain, once per triangle (three cells read it). */
+static void circumcentres(const cvt_dt *dt, cvt_cells *c, size_t nd, double tol, size_t t0,
+                          size_t t1)
+{
+    for (size_t t = t0; t < t1; t++) {
+        const cvt_idx *v = dt->tri_v + 3 * t;
+        double x, y;
+        circumcentre(dt->xy + 2 * (size_t)v[0], dt->xy + 2 * (size_t)v[1],
+                     dt->xy + 2 * (size_t)v[2], &x, &y);
+        c->cc[2 * t] = x, c->cc[2 * t + 1] = y;
+        c->cc_in[t] = (unsigned char)in_convex(c->edges, nd, x, y, tol);
+    }
+}
+
+/* The threaded build (cvt_cells_set_threads).  Every phase goes piece by
+ * piece, the pieces handed out in turn (an atomic counter), and what a
+ * piece makes depends on the piece alone, never on the thread that took
+ * it or on the others:
+ *   - the circumcentres, by blocks of CC_BLOCK triangles;
+ *   - the cells, by pieces of 2^shift generators (in generator order when
+ *     they are numbered along a curve, else in insertion order), each
+ *     piece's cells one after the other in the arrays of the thread that
+ *     took it; thread 0 takes them from the front, the others from the
+ *     back;
+ *   - numbered along a curve: the pieces copied into place (thread 0's,
+ *     from the front, are there already: it wrote into the output), their
+ *     rows' starts moved with them;
+ *   - numbered any other way: the rows laid out from the lengths the cells
+ *     left in start (sums by pieces of generators, then the starts), and
+ *     each piece's cells scattered to their rows.
+ * Every cell is the one the serial code makes (the same circumcentres,
+ * fan, clip and tolerance), so the cells are the same, bit for bit, on
+ * any number of threads.  What stays serial is small: the domain's edges,
+ * the numbering test (one pass over the generators, about 1% of the
+ * build) and sums over the pieces. */
+enum { MIN_THREADED = 2048, CC_SHIFT = 13, CC_BLOCK = 1 << CC_SHIFT };
+
+/* log2 of the generators a piece: 64 pieces or more, of 256 to 4096. */
+static int piece_shift(size_t n)
+{
+    int k = 8;
+    while (k < 12 && ((size_t)64 << k) < n) k++;
+    return k;
+}
+
+typedef struct crew {
+    cvt_cells *c;
+    const cvt_dt *dt;
+    const cvt_domain *dom;
+    double tol;
+    size_t nd;               /* the domain's vertices */
+    int threads, shift;
+    size_t piece;            /* generators a piece, 2^shift */
+    int scattered;           /* cells made in insertion order */
+    size_t count;            /* pieces of the current phase */
+    /* the cells' pieces: who[k] made piece k, at lo[k] .. hi[k] of its
+     * arrays, going to off[k] of the output (numbered at random: off[k]
+     * is first the sum of the row lengths of generator piece k) */
+    size_t *who, *lo, *hi, *off;
+    size_t made[CVT_POOL_MAX];
+    cvt_status st[CVT_POOL_MAX];
+    char why[CVT_POOL_MAX][256];
+    /* written while the threads run, each on a line of its own */
+    _Alignas(64) atomic_size_t next; /* the next piece to hand out */
+    /* the cells' pieces, handed out from both ends: the next front piece
+     * in the high half, the back end in the low */
+    _Alignas(64) _Atomic uint64_t ends;
+    _Alignas(64) atomic_int failed;
+} crew;
+
+static size_t next_piece(crew *K)
+{
+    if (atomic_load_explicit(&K->failed, memory_order_relaxed)) return K->count;
+    size_t k = atomic_fetch_add_explicit(&K->next, 1, memory_order_relaxed);
+    return k < K->count ? k : K->count;
+}
+
+static size_t next_end(crew *K, int front)
+{
+    if (atomic_load_explicit(&K->failed, memory_order_relaxed)) return K->count;
+    uint64_t v = atomic_load_explicit(&K->ends, memory_order_relaxed);
+    for (;;) {
+        uint64_t f = v >> 32, b = v & 0xffffffffu;
+        if (f >= b) return K->count;
+        uint64_t nv = front ? ((f + 1) << 32) | b : (f << 32) | (b - 1);
+        if (atomic_compare_exchange_weak_explicit(&K->ends, &v, nv, memory_order_relaxed,
+                                                  memory_order_relaxed))
+            return (size_t)(front ? f : b - 1);
+    }
+}
+
+static void fail(crew *K, int w, cvt_status st)
+{
+    K->st[w] = st;
+    if (st == CVT_ERR_INTERNAL) {
+        const char *m = cvt_last_internal_error();
+        size_t l = strlen(m);
+        l = l < sizeof K->why[w] - 1 ? l : sizeof K->why[w] - 1;
+        memcpy(K->why[w], m, l), K->why[w][l] = 0;
+    }
+    atomic_store(&K->failed, 1);
+}
+
+/* Runs a phase of count pieces, job on every thread; the first failure's
+ * status (an internal error's place carried to the caller's thread). */
+static cvt_status run_phase(crew *K, size_t count, cvt_pool_fn job)
+{
+    K->count = count;
+    atomic_store(&K->next, 0);
+    for (int w = 0; w < K->threads; w++) K->st[w] = CVT_OK;
+    cvt_pool_run(K->c->pool, job, K);
+    for (int w = 0; w < K->threads; w++)
+        if (K->st[w] != CVT_OK) {
+            if (K->st[w] == CVT_ERR_INTERNAL) return cvt_internal_error_text(K->why[w]);
+            return K->st[w];
+        }
+    return CVT_OK;
+}
+
+/* The circumcentres of a block of triangles; their vertices' coordinates
+ * asked for ahead when the generators are numbered at random (the
+ * triangles follow the insertion order, the coordinates the numbering). */
+static void job_cc(void *arg, int w)
+{
+    (void)w;
+    enum { TRI_AHEAD = 8 };
+    crew *K = arg;
+    const cvt_dt *dt = K->dt;
+    const size_t nt = dt->n_tri;
+    for (size_t k; (k = next_piece(K)) < K->count;) {
+        size_t t0 = k << CC_SHIFT, t1 = t0 + CC_BLOCK < nt ? t0 + CC_BLOCK : nt;
+        if (!K->scattered) {
+            circumcentres(dt, K->c, K->nd, K->tol, t0, t1);
+            continue;
+        }
+        for (size_t t = t0; t < t1; t += TRI_AHEAD) {
+            size_t te = t + TRI_AHEAD < t1 ? t + TRI_AHEAD : t1;
+            for (size_t q = 3 * te; q < 3 * (te + TRI_AHEAD) && q < 3 * t1; q++)
+                __builtin_prefetch(dt->xy + 2 * (size_t)dt->tri_v[q]);
+            circumcentres(dt, K->c, K->nd, K->tol, t, te);
+        }
+    }
+}
+
+/* dst[0 .. m) = src[0 .. m), in blocks of four, the last one overlapping
+ * the one before (a library call costs more than a few doubles); nothing
+ * outside [0, m) is touched (the rows around belong to other threads). */
+static inline void copy_row(double *dst, const double *src, size_t m)
+{
+    if (m < 4) {
+        for (size_t q = 0; q < m; q++) dst[q] = src[q];
+        return;
+    }
+    double b[4];
+    for (size_t q = 0; q + 4 < m; q += 4) {
+        memcpy(b, src + q, sizeof b);
+        memcpy(dst + q, b, sizeof b);
+    }
+    memcpy(b, src + m - 4, sizeof b);
+    memcpy(dst + m - 4, b, sizeof b);
+}
+
+/* The cells of the generators order[k0 .. k1 - 1] (insertion order) one
+ * after the other into c's vertices from *cur on, each row's length in
+ * len[i] (0 for a duplicate). */
+static cvt_status cells_in_order(const cvt_dt *dt, const cvt_domain *dom, const cvt_cells *sh,
+                                 cvt_cells *c, double tol, size_t k0, size_t k1, cvt_idx *len,
+                                 size_t *cur, size_t *clipped)
+{
+    enum { AHEAD = 16, NEAR = 6 };
+    const cvt_idx *ord = dt->order;
+    size_t at = *cur, made = *clipped;
+    for (size_t k = k0; k < k1; k++) {
+        if (k + AHEAD < k1) {
+            cvt_idx j = ord[k + AHEAD];
+            __builtin_prefetch(dt->vert_tri + j);
+            __builtin_prefetch(len + j, 1);
+        }
+        if (k + NEAR < k1) {
+            cvt_idx t = dt->vert_tri[ord[k + NEAR]];
+            if (t != CVT_NONE) {
+                __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
+                __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
+            }
+        }
+        cvt_idx i = ord[k];
+        size_t from = at;
+        /* a duplicate has no first triangle (cvt_dt.h) */
+        if (dt->vert_tri[i] != CVT_NONE) CVT_TRY(put_cell(dt, dom, sh, c, tol, i, &at, &made));
+        len[i] = (cvt_idx)(at - from);
+    }
+    *cur = at, *clipped = made;
+    return CVT_OK;
+}
+
+static void job_cells(void *arg, int w)
+{
+    crew *K = arg;
+    cvt_cells *c = K->c, *own = w || K->scattered ? &c->work[w] : c;
+    const size_t n = K->dt->n_points;
+    cvt_status st = cvt_cells_reserve_vertices(own, 0, 6 * (n / (size_t)K->threads) + 64);
+    /* counters in this thread's own variables (the crew's share lines) */
+    size_t cur = 0, made = 0;
+    for (size_t k; st == CVT_OK && (k = next_end(K, w == 0)) < K->count;) {
+        size_t i0 = k << K->shift, i1 = i0 + K->piece < n ? i0 + K->piece : n;
+        K->who[k] = (size_t)w, K->lo[k] = cur;
+        if (K->scattered)
+            st = cells_in_order(K->dt, K->dom, c, own, K->tol, i0, i1, c->start, &cur, &made);
+        else
+            st = cells_range(K->dt, K->dom, c, own, K->tol, i0, i1, c->start, &cur, &made);
+        K->hi[k] = cur;
+    }
+    if (st != CVT_OK) fail(K, w, st);
+    K->made[w] = made;
+}
+
+/* Numbered along a curve: piece k copied to its place in the output, its
+ * rows' starts moved with it. */
+static void job_join(void *arg, int w)
+{
+    (void)w;
+    crew *K = arg;
+    cvt_cells *c = K->c;
+    const size_t n = K->dt->n_points;
+    for (size_t k; (k = next_piece(K)) < K->count;) {
+        if (K->who[k] == 0) continue; /* made in place */
+        const cvt_cells *from = &c->work[K->who[k]];
+        const size_t lo = K->lo[k], m = K->hi[k] - lo, off = K->off[k];
+        memcpy(c->vx + off, from->vx + lo, m * sizeof *c->vx);
+        memcpy(c->vy + off, from->vy + lo, m * sizeof *c->vy);
+        const size_t i0 = k << K->shift, i1 = i0 + K->piece < n ? i0 + K->piece : n;
+        const cvt_idx shift = (cvt_idx)(off - lo);
+        for (size_t i = i0; i < i1; i++) c->start[i] += shift; /* modulo 2^32: exact */
+    }
+}
+
+/* Numbered at random: the row lengths of generator piece k added up. */
+static void job_sums(void *arg, int w)
+{
+    (void)w;
+    crew *K = arg;
+    const cvt_idx *len = K->c->start;
+    const size_t n = K->dt->n_points;
+    for (size_t k; (k = next_piece(K)) < K->count;) {
+        const size_t i0 = k << K->shift, i1 = i0 + K->piece < n ? i0 + K->piece : n;
+        size_t sum = 0;
+        for (size_t i = i0; i < i1; i++) sum += len[i];
+        K->off[k] = sum;
+    }
+}
+
+/* ... then the rows' starts, from the piece's own (off[k]). */
+static void job_starts(void *arg, int w)
+{
+    (void)w;
+    crew *K = arg;
+    cvt_idx *start = K->c->start;
+    const size_t n = K->dt->n_points;
+    for (size_t k; (k = next_piece(K)) < K->count;) {
+        const size_t i0 = k << K->shift, i1 = i0 + K->piece < n ? i0 + K->piece : n;
+        size_t pos = K->off[k];
+        for (size_t i = i0; i < i1; i++) {
+            size_t m = start[i];
+            start[i] = (cvt_idx)pos, pos += m;
+        }
+    }
+}
+
+/* ... then piece k of the cells (insertion order) read where it was made,
+ * one cell after the other, each written to its row. */
+static void job_scatter(void *arg, int w)
+{
+    (void)w;
+    enum { AHEAD = 16, NEAR = 6 };
+    crew *K = arg;
+    cvt_cells *c = K->c;
+    const cvt_idx *ord = K->dt->order, *start = c->start;
+    double *vx = c->vx, *vy = c->vy;
+    const size_t n = K->dt->n_points;
+    for (size_t k; (k = next_piece(K)) < K->count;) {
+        const size_t k0 = k << K->shift, k1 = k0 + K->piece < n ? k0 + K->piece : n;
+        const cvt_cells *f = &c->work[K->who[k]];
+        const double *fx = f->vx, *fy = f->vy;
+        size_t p = K->lo[k];
+        for (size_t q = k0; q < k1; q++) {
+            if (q + AHEAD < k1) __builtin_prefetch(start + ord[q + AHEAD]);
+            if (q + NEAR < k1) {
+                size_t r = start[ord[q + NEAR]];
+                __builtin_prefetch(vx + r, 1);
+                __builtin_prefetch(vy + r, 1);
+                __builtin_prefetch(vx + r + 7, 1);
+                __builtin_prefetch(vy + r + 7, 1);
+            }
+            const cvt_idx i = ord[q];
+            const size_t pos = start[i], m = start[i + 1] - pos;
+            copy_row(vx + pos, fx + p, m);
+            copy_row(vy + pos, fy + p, m);
+            p += m;
+        }
+    }
+}
+
+/* The cells on c's threads (build_l2 has sized cc, cc_in and the edges). */
+static cvt_status build_threaded(crew *K)
+{
+    cvt_cells *c = K->c;
+    const size_t n = K->dt->n_points, nt = K->dt->n_tri;
+    CVT_TRY(run_phase(K, (nt + CC_BLOCK - 1) >> CC_SHIFT, job_cc));
+    const size_t pieces = (n + K->piece - 1) >> K->shift;
+    if (4 * pieces > c->cap_parts) CVT_TRY(CVT_GROW(c->alloc, c->parts, c->cap_parts, 4 * pieces));
+    K->who = c->parts, K->lo = K->who + pieces, K->hi = K->lo + pieces, K->off = K->hi + pieces;
+    atomic_store(&K->ends, (uint64_t)pieces);
+    CVT_TRY(run_phase(K, pieces, job_cells));
+    c->n_clipped = 0;
+    for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w];
+    if (K->scattered) {
+        CVT_TRY(run_phase(K, pieces, job_sums));
+        size_t total = 0;
+        for (size_t k = 0; k < pieces; k++) {
+            size_t m = K->off[k];
+            K->off[k] = total, total += m;
+        }
+        CVT_TRY(run_phase(K, pieces, job_starts));
+        c->start[n] = (cvt_idx)total;
+        CVT_TRY(cvt_cells_reserve_vertices(c, 0, total));
+        return run_phase(K, pieces, job_scatter);
+    }
+    size_t total = 0;
+    for (size_t k = 0; k < pieces; k++) K->off[k] = total, total += K->hi[k] - K->lo[k];
+    /* thread 0's pieces, from the front, are in place already */
+    size_t front = 0;
+    while (front < pieces && K->who[front] == 0) front++;
+    const size_t kept = front < pieces ? K->off[front] : total;
+    CVT_TRY(cvt_cells_reserve_vertices(c, kept, total - kept));
+    CVT_TRY(run_phase(K, pieces, job_join));
+    c->start[n] = (cvt_idx)total;
+    return CVT_OK;
+}
+
 static cvt_status build_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
                            double tol)
 {
@@ -515,17 +882,18 @@ static cvt_status build_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->cc_in, &c->cap_in, nt, 1));
     CVT_TRY(domain_edges(dom, c));
     c->n_clipped = 0;
-    if (!coherent(dt->xy, n)) return fill_scattered(dt, dom, c, tol, nd);
-    /* each circumcentre, and whether it lies in the domain, once per
-     * triangle (three cells read it) */
-    for (size_t t = 0; t < nt; t++) {
-        const cvt_idx *v = dt->tri_v + 3 * t;
-        double x, y;
-        circumcentre(dt->xy + 2 * (size_t)v[0], dt->xy + 2 * (size_t)v[1],
-                     dt->xy + 2 * (size_t)v[2], &x, &y);
-        c->cc[2 * t] = x, c->cc[2 * t + 1] = y;
-        c->cc_in[t] = (unsigned char)in_convex(c->edges, nd, x, y, tol);
+    int along = coherent(dt->xy, n);
+    if (c->threads > 1 && c->pool && n >= MIN_THREADED) {
+        crew K;
+        memset(&K, 0, sizeof K);
+        K.c = c, K.dt = dt, K.dom = dom, K.tol = tol, K.nd = nd;
+        K.threads = c->threads, K.shift = piece_shift(n), K.piece = (size_t)1 << K.shift;
+        K.scattered = !along;
+        atomic_init(&K.next, 0), atomic_init(&K.ends, 0), atomic_init(&K.failed, 0);
+        return build_threaded(&K);
     }
+    if (!along) return fill_scattered(dt, dom, c, tol, nd);
+    circumcentres(dt, c, nd, tol, 0, nt);
     return fill_direct(dt, dom, c, tol);
 }
 

@@ -62,8 +62,8 @@ void cvt_cells_init(cvt_cells *c, const cvt_allocator *a);
 void cvt_cells_free(cvt_cells *c);
 
 /* Threads for the builds: 1 (the default) builds in the calling thread;
- * k > 1 starts a pool of k - 1 more that the L-inf cells share out (the L2
- * cells are made in the calling thread); 0 means one a processor online.
+ * k > 1 starts a pool of k - 1 more that the builds share out (in both
+ * norms, from a few thousand generators on); 0 means one a processor online.
  * The cells are the same, bit for bit, for every count.  With more than
  * one, c's allocator is called from several threads (malloc may be).
  * The pool lives until the next call or cvt_cells_free.  Errors:

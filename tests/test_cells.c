@@ -3,11 +3,14 @@
  * the domain lies in the cell of its nearest generator in that norm, found
  * by brute force.  Fixtures: random points, integer grids (all the L-inf
  * diagonal ties), shared coordinates, staircases, two far clusters, three
- * points, generators on the domain boundary, and a convex polygon domain. */
+ * points, generators on the domain boundary, and a convex polygon domain.
+ * The L2 cells on threads (test_cells_l2_threads) must be the serial ones
+ * bit for bit, out of memory too (test_cells_l2_threads_nomem). */
 #include "cvt_cells.h"
 #include "cvt_clip.h"
 #include "harness.h"
 
+#include <stdatomic.h>
 #include <stdlib.h>
 
 static double dist(cvt_norm norm, double dx, double dy)
@@ -448,6 +451,318 @@ static void test_reuse(void)
     free(xy);
 }
 
+/* Points numbered along strips: rows of about sqrt(n) points, alternately
+ * left to right and right to left (a curve through the set), in place. */
+typedef struct keyed {
+    double key;
+    size_t i;
+} keyed;
+
+static int cmp_key(const void *a, const void *b)
+{
+    const keyed *x = a, *y = b;
+    return (x->key > y->key) - (x->key < y->key);
+}
+
+static void number_along_rows(double *xy, size_t n, const cvt_domain *dom)
+{
+    size_t rows = (size_t)sqrt((double)n) + 1;
+    keyed *k = malloc(n * sizeof *k);
+    double *tmp = malloc(2 * n * sizeof *tmp);
+    double h = (dom->ymax - dom->ymin) / (double)rows, w = dom->xmax - dom->xmin;
+    for (size_t i = 0; i < n; i++) {
+        double row = floor((xy[2 * i + 1] - dom->ymin) / h);
+        double x = (xy[2 * i] - dom->xmin) / w;
+        k[i].key = row * 4 + ((size_t)row % 2 ? 2 - x : 1 + x), k[i].i = i;
+    }
+    qsort(k, n, sizeof *k, cmp_key);
+    for (size_t j = 0; j < n; j++) tmp[2 * j] = xy[2 * k[j].i], tmp[2 * j + 1] = xy[2 * k[j].i + 1];
+    memcpy(xy, tmp, 2 * n * sizeof *xy);
+    free(tmp);
+    free(k);
+}
+
+static int same_cells(const cvt_cells *a, const cvt_cells *b, size_t n)
+{
+    return a->n == n && b->n == n && a->start[n] == b->start[n] &&
+           !memcmp(a->start, b->start, (n + 1) * sizeof *a->start) &&
+           !memcmp(a->vx, b->vx, a->start[n] * sizeof *a->vx) &&
+           !memcmp(a->vy, b->vy, a->start[n] * sizeof *a->vy) && a->n_clipped == b->n_clipped;
+}
+
+/* The sets of test_cells_l2_threads: set k into xy (room for 40000
+ * points), its domain (the unit square or the hexagon hex), its name. */
+enum { THREAD_SETS = 13, THREAD_ROOM = 40000 };
+
+static size_t l2_thread_set(int k, double *xy, const cvt_domain *unit, const cvt_domain *hex,
+                            const cvt_domain **dom, char *name, size_t len)
+{
+    cvt_rng r;
+    cvt_rng_seed(&r, 900 + (uint64_t)k);
+    size_t n = 0;
+    *dom = unit;
+    switch (k) {
+    case 0: /* numbered at random: made in insertion order, scattered */
+    case 1: /* the same points numbered along rows: joined in place */
+        n = 40000;
+        for (size_t i = 0; i < 2 * n; i++) xy[i] = cvt_rng_uniform(&r);
+        if (k == 1) number_along_rows(xy, n, unit);
+        snprintf(name, len, "random %zu%s", n, k ? " along rows" : "");
+        break;
+    case 2: /* jittered grid numbered along its rows */
+        n = 200 * 200;
+        for (size_t i = 0; i < n; i++) {
+            size_t x = i % 200, y = i / 200;
+            if (y % 2) x = 199 - x;
+            xy[2 * i] = ((double)x + 0.5 + 0.3 * (cvt_rng_uniform(&r) - 0.5)) / 200;
+            xy[2 * i + 1] = ((double)y + 0.5 + 0.3 * (cvt_rng_uniform(&r) - 0.5)) / 200;
+        }
+        snprintf(name, len, "jittered grid 200x200");
+        break;
+    case 3: /* an integer lattice, four cocircular points everywhere: the
+             * serial build's short rows (random numbering), closed up */
+    case 4: /* the same numbered along its rows */
+        n = 150 * 150;
+        for (size_t i = 0; i < n; i++)
+            xy[2 * i] = (0.5 + (double)(i % 150)) / 150, xy[2 * i + 1] = (0.5 + (double)(i / 150)) / 150;
+        if (k == 3) shuffle(xy, n, 31);
+        snprintf(name, len, "lattice 150x150%s", k == 3 ? " shuffled" : "");
+        break;
+    case 5: /* two tight clusters, one after the other */
+    case 6: /* the same shuffled */
+        n = 20000;
+        for (size_t i = 0; i < n; i++) {
+            double o = i < n / 2 ? 0.1 : 0.8;
+            xy[2 * i] = o + 1e-3 * cvt_rng_uniform(&r), xy[2 * i + 1] = o + 1e-3 * cvt_rng_uniform(&r);
+        }
+        if (k == 6) shuffle(xy, n, 32);
+        snprintf(name, len, "two clusters of %zu%s", n / 2, k == 6 ? " shuffled" : "");
+        break;
+    case 7: /* ten vertical lines, numbered across them */
+        n = 20000;
+        for (size_t i = 0; i < n; i++)
+            xy[2 * i] = 0.05 + 0.1 * (double)(i % 10), xy[2 * i + 1] = cvt_rng_uniform(&r);
+        snprintf(name, len, "ten lines of %zu", n / 10);
+        break;
+    case 8: /* generators on the domain boundary (corners too), and inside */
+    case 9: /* the same numbered along rows */
+        for (int q = 0; q <= 500; q++) {
+            double t = q / 500.0;
+            xy[2 * n] = t, xy[2 * n + 1] = 0, n++;
+            xy[2 * n] = t, xy[2 * n + 1] = 1, n++;
+            if (q > 0 && q < 500) {
+                xy[2 * n] = 0, xy[2 * n + 1] = t, n++;
+                xy[2 * n] = 1, xy[2 * n + 1] = t, n++;
+            }
+        }
+        while (n < 12000) xy[2 * n] = cvt_rng_uniform(&r), xy[2 * n + 1] = cvt_rng_uniform(&r), n++;
+        shuffle(xy, n, 33);
+        if (k == 9) number_along_rows(xy, n, unit);
+        snprintf(name, len, "%zu with 2000 on the boundary%s", n, k == 9 ? " along rows" : "");
+        break;
+    case 10: /* a hexagon domain, numbered at random */
+    case 11: /* ... and along rows */
+        *dom = hex;
+        while (n < 30000) {
+            double p[2] = {2 * cvt_rng_uniform(&r) - 1, 2 * cvt_rng_uniform(&r) - 1};
+            if (cvt_domain_contains(hex, p)) xy[2 * n] = p[0], xy[2 * n + 1] = p[1], n++;
+        }
+        if (k == 11) number_along_rows(xy, n, hex);
+        snprintf(name, len, "hexagon, %zu%s", n, k == 11 ? " along rows" : "");
+        break;
+    default: /* random with one generator in ten a copy of another */
+        n = 10000;
+        for (size_t i = 0; i < 2 * n; i++) xy[i] = cvt_rng_uniform(&r);
+        for (size_t q = 0; q < n / 10; q++) {
+            size_t a = (size_t)(cvt_rng_uniform(&r) * (double)n) % n;
+            size_t b = (size_t)(cvt_rng_uniform(&r) * (double)n) % n;
+            xy[2 * a] = xy[2 * b], xy[2 * a + 1] = xy[2 * b + 1];
+        }
+        snprintf(name, len, "random %zu with duplicates", n);
+        break;
+    }
+    return n;
+}
+
+static double hex_area(void) { return 1.5 * sqrt(3.0); }
+
+static void make_hexagon(cvt_domain *hx)
+{
+    double hex[12];
+    for (int k = 0; k < 6; k++) {
+        hex[2 * k] = cos(k * 3.14159265358979323846 / 3);
+        hex[2 * k + 1] = sin(k * 3.14159265358979323846 / 3);
+    }
+    const double *loops[1] = {hex};
+    size_t counts[1] = {6};
+    cvt_domain_init(hx, NULL);
+    CHECK_OK(cvt_domain_polygon(hx, 1, loops, counts, NULL, NULL));
+}
+
+/* Every set built in the calling thread, and then on 2, 3 and 5 threads
+ * (the last one twice, its buffers reused), must give the same rows and
+ * vertices, bit for bit; the serial cells' areas add up to the domain's.
+ * The sets take every way of both builds: random numberings (serial:
+ * counted rows, short rows closed up on the lattice; threads: made in
+ * insertion order, scattered to rows laid out after), numberings along a
+ * curve (made in place, joined), duplicates, clipped cells on the
+ * boundary, a polygon domain. */
+static void test_cells_l2_threads(void)
+{
+    double *xy = malloc(2 * THREAD_ROOM * sizeof *xy);
+    cvt_domain unit, hex;
+    cvt_domain_init(&unit, NULL);
+    CHECK_OK(cvt_domain_box(&unit, 0, 0, 1, 1));
+    make_hexagon(&hex);
+    for (int k = 0; k < THREAD_SETS; k++) {
+        char name[64];
+        const cvt_domain *dom;
+        size_t n = l2_thread_set(k, xy, &unit, &hex, &dom, name, sizeof name);
+        cvt_dt dt;
+        cvt_cells one, many;
+        cvt_dt_init(&dt, CVT_NORM_L2, NULL);
+        cvt_cells_init(&one, NULL);
+        cvt_cells_init(&many, NULL);
+        CHECK_OK(cvt_dt_build(&dt, xy, n));
+        CHECK_OK(cvt_cells_build(&dt, dom, &one));
+        cvt_ksum total = {0, 0};
+        size_t dups = 0;
+        for (size_t i = 0; i < n; i++) {
+            size_t a0 = one.start[i], an = one.start[i + 1] - a0;
+            if (an) cvt_ksum_add(&total, cvt_clip_area(one.vx + a0, one.vy + a0, an));
+            dups += dt.dup_of[i] != i;
+        }
+        double want = dom == &hex ? hex_area() : 1.0, sum = cvt_ksum_get(&total);
+        CHECK_MSG(fabs(sum - want) <= 1e-12 * want, "%s: the cells' areas add up to %.17g, not %.17g",
+                  name, sum, want);
+        int differ = 0;
+        const int counts[] = {2, 3, 5, 5};
+        for (int q = 0; q < 4; q++) {
+            CHECK_OK(cvt_cells_set_threads(&many, counts[q]));
+            cvt_status s = cvt_cells_build(&dt, dom, &many);
+            CHECK_MSG(s == CVT_OK, "%s, %d threads: %s (%s)", name, counts[q], cvt_status_str(s),
+                      s == CVT_ERR_INTERNAL ? cvt_last_internal_error() : "");
+            int same = s == CVT_OK && same_cells(&one, &many, n);
+            CHECK_MSG(same, "%s: %d threads give other cells", name, counts[q]);
+            differ += !same;
+        }
+        fprintf(stderr, "  %s: %u vertices, %zu clipped, %zu duplicates, %s on 2, 3, 5 threads\n",
+                name, one.start[n], one.n_clipped, dups, differ ? "OTHER CELLS" : "the same cells");
+        cvt_cells_free(&one);
+        cvt_cells_free(&many);
+        cvt_dt_free(&dt);
+    }
+    /* below the threaded size the build stays serial: the same cells */
+    {
+        size_t n = 500;
+        for (size_t i = 0; i < 2 * n; i++) xy[i] = (double)((i * 7919) % 1009) / 1009.0 * 0.998 + 0.001;
+        cvt_dt dt;
+        cvt_cells one, many;
+        cvt_dt_init(&dt, CVT_NORM_L2, NULL);
+        cvt_cells_init(&one, NULL);
+        cvt_cells_init(&many, NULL);
+        CHECK_OK(cvt_dt_build(&dt, xy, n));
+        CHECK_OK(cvt_cells_build(&dt, &unit, &one));
+        CHECK_OK(cvt_cells_set_threads(&many, 3));
+        CHECK_OK(cvt_cells_build(&dt, &unit, &many));
+        CHECK(same_cells(&one, &many, n));
+        cvt_cells_free(&one);
+        cvt_cells_free(&many);
+        cvt_dt_free(&dt);
+    }
+    cvt_domain_free(&hex);
+    cvt_domain_free(&unit);
+    free(xy);
+}
+
+/* An allocator, safe on several threads, that fails its k-th call and
+ * counts the blocks it has handed out and not had back. */
+typedef struct failing {
+    atomic_long calls, live;
+    long fail_at;
+} failing;
+
+static void *f_alloc(void *ctx, size_t size)
+{
+    failing *f = ctx;
+    if (atomic_fetch_add(&f->calls, 1) == f->fail_at) return NULL;
+    void *p = malloc(size);
+    if (p) atomic_fetch_add(&f->live, 1);
+    return p;
+}
+
+static void *f_realloc(void *ctx, void *p, size_t old, size_t size)
+{
+    (void)old;
+    failing *f = ctx;
+    if (atomic_fetch_add(&f->calls, 1) == f->fail_at) return NULL;
+    void *q = realloc(p, size);
+    if (q && !p) atomic_fetch_add(&f->live, 1);
+    return q;
+}
+
+static void f_free(void *ctx, void *p)
+{
+    failing *f = ctx;
+    if (p) atomic_fetch_sub(&f->live, 1);
+    free(p);
+}
+
+/* Out of memory on 3 threads: the k-th allocation of setting the threads
+ * up and of two builds fails, for every k until none does; each call then
+ * answers CVT_ERR_NOMEM or succeeds with the serial cells, and nothing is
+ * left allocated after cvt_cells_free.  Both threaded ways: numbered at
+ * random (scattered) and along rows (joined). */
+static void test_cells_l2_threads_nomem(void)
+{
+    const size_t n = 6000;
+    double *xy = malloc(2 * n * sizeof *xy);
+    cvt_domain dom;
+    cvt_domain_init(&dom, NULL);
+    CHECK_OK(cvt_domain_box(&dom, 0, 0, 1, 1));
+    cvt_rng r;
+    cvt_rng_seed(&r, 950);
+    for (size_t i = 0; i < 2 * n; i++) xy[i] = cvt_rng_uniform(&r);
+    for (int way = 0; way < 2; way++) {
+        if (way == 1) number_along_rows(xy, n, &dom);
+        cvt_dt dt;
+        cvt_cells one;
+        cvt_dt_init(&dt, CVT_NORM_L2, NULL);
+        cvt_cells_init(&one, NULL);
+        CHECK_OK(cvt_dt_build(&dt, xy, n));
+        CHECK_OK(cvt_cells_build(&dt, &dom, &one));
+        int done = 0, bad = 0;
+        long k;
+        for (k = 0; k < 400 && !done; k++) {
+            failing f;
+            atomic_init(&f.calls, 0), atomic_init(&f.live, 0), f.fail_at = k;
+            cvt_allocator a = {f_alloc, f_realloc, f_free, &f};
+            cvt_cells c;
+            cvt_cells_init(&c, &a);
+            cvt_status s = cvt_cells_set_threads(&c, 3);
+            int ok = s == CVT_OK;
+            for (int b = 0; b < 2 && s == CVT_OK; b++) {
+                s = cvt_cells_build(&dt, &dom, &c);
+                if (s == CVT_OK && !same_cells(&one, &c, n)) bad++;
+                ok = ok && s == CVT_OK;
+            }
+            if (s != CVT_OK && s != CVT_ERR_NOMEM) bad++;
+            done = ok && atomic_load(&f.calls) <= k;
+            cvt_cells_free(&c);
+            CHECK_MSG(atomic_load(&f.live) == 0, "%s, allocation %ld failing: %ld blocks left",
+                      way ? "along rows" : "at random", k, (long)atomic_load(&f.live));
+        }
+        CHECK_MSG(done, "still failing after %ld allocations", k);
+        CHECK_MSG(bad == 0, "%d builds gave another status or other cells", bad);
+        fprintf(stderr, "  %s: every one of the first %ld allocations failed in turn\n",
+                way ? "along rows" : "at random", k - 1);
+        cvt_cells_free(&one);
+        cvt_dt_free(&dt);
+    }
+    cvt_domain_free(&dom);
+    free(xy);
+}
+
 int main(void)
 {
     RUN(test_cells_l2);
@@ -455,5 +770,7 @@ int main(void)
     RUN(test_cells_l2_random_numbering);
     RUN(test_cells_l2_numbering);
     RUN(test_reuse);
+    RUN(test_cells_l2_threads);
+    RUN(test_cells_l2_threads_nomem);
     return harness_summary("test_cells");
 }
