@@ -314,9 +314,9 @@ static int coherent(const double *xy, size_t n)
 /* The cell of generator i (not a duplicate) written at *cur of c's
  * vertices (*cur moved past it), made in c's scratch from the
  * circumcentres in sh; *clipped counts it when it needed the clip. */
-static CELL_INLINE cvt_status put_cell(const cvt_dt *dt, const cvt_domain *dom,
-                                       const cvt_cells *sh, cvt_cells *c, double tol, cvt_idx i,
-                                       size_t *cur, size_t *clipped)
+static cvt_status put_cell_slow(const cvt_dt *dt, const cvt_domain *dom, const cvt_cells *sh,
+                                cvt_cells *c, double tol, cvt_idx i, size_t *cur,
+                                size_t *clipped)
 {
     int ghost;
     cvt_status st;
@@ -338,6 +338,40 @@ static CELL_INLINE cvt_status put_cell(const cvt_dt *dt, const cvt_domain *dom,
     CVT_TRY(cvt_cells_reserve_vertices(c, *cur, m));
     *cur += fan_vertices(sh->cc, c->fan, m, tol, c->vx + *cur, c->vy + *cur);
     return CVT_OK;
+}
+
+/* put_cell for a cell inside the domain, the walk around i and
+ * fan_vertices in one loop written straight to c's vertices: the same
+ * vertices as put_cell_slow, which takes over (from the start) at a
+ * ghost, a circumcentre out of the domain, a broken fan or a full array. */
+static CELL_INLINE cvt_status put_cell(const cvt_dt *dt, const cvt_domain *dom,
+                                       const cvt_cells *sh, cvt_cells *c, double tol, cvt_idx i,
+                                       size_t *cur, size_t *clipped)
+{
+    const cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
+    const cvt_idx nt = (cvt_idx)dt->n_tri, t0 = dt->vert_tri[i];
+    const double *cc = sh->cc;
+    const unsigned char *in = sh->cc_in;
+    const size_t at = *cur, room = c->cap_v > at ? c->cap_v - at : 0;
+    double *ox = c->vx + at, *oy = c->vy + at;
+    size_t k = 0, f = 0;
+    cvt_idx t = t0;
+    do {
+        if (t >= nt || !in[t] || k >= room || f > nt) goto slow;
+        const cvt_idx *v = tv + 3 * (size_t)t, *a = ta + 3 * (size_t)t;
+        cvt_idx a0 = a[0], a1 = a[1], a2 = a[2];
+        double x = cc[2 * (size_t)t], y = cc[2 * (size_t)t + 1];
+        if (!(k > 0 && fabs(x - ox[k - 1]) <= tol && fabs(y - oy[k - 1]) <= tol))
+            ox[k] = x, oy[k] = y, k++;
+        f++;
+        t = v[0] == i ? a1 : v[1] == i ? a2 : v[2] == i ? a0 : CVT_NONE;
+    } while (t != t0);
+    if (f < 2) goto slow;
+    while (k > 1 && fabs(ox[k - 1] - ox[0]) <= tol && fabs(oy[k - 1] - oy[0]) <= tol) k--;
+    *cur = at + k;
+    return CVT_OK;
+slow:
+    return put_cell_slow(dt, dom, sh, c, tol, i, cur, clipped);
 }
 
 /* The cells of generators i0 .. i1 - 1 one after the other into c's
