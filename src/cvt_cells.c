@@ -297,18 +297,35 @@ static cvt_status l2_cell(const cvt_dt *dt, const cvt_domain *dom, cvt_idx i, do
  * mean spacing, sqrt(area / n); in a random numbering it is about a third of
  * the extent, sqrt(n) times more.  The threshold, 8 spacings, sits far from
  * both (a Hilbert numbering gives 1-2). */
+typedef struct walk_part {
+    double walk, x0, x1, y0, y1;
+} walk_part;
+
+/* The steps from generator i0 - 1 (when there is one) to i1 - 1 added up,
+ * and their bounding box. */
+static walk_part numbering_walk(const double *xy, size_t i0, size_t i1)
+{
+    size_t a = i0 ? i0 - 1 : 0;
+    walk_part p = {0, xy[2 * a], xy[2 * a], xy[2 * a + 1], xy[2 * a + 1]};
+    for (size_t i = a + 1; i < i1; i++) {
+        const double x = xy[2 * i], y = xy[2 * i + 1];
+        p.walk += fabs(x - xy[2 * i - 2]) + fabs(y - xy[2 * i - 1]);
+        p.x0 = x < p.x0 ? x : p.x0, p.x1 = x > p.x1 ? x : p.x1;
+        p.y0 = y < p.y0 ? y : p.y0, p.y1 = y > p.y1 ? y : p.y1;
+    }
+    return p;
+}
+
+static int coherent_walk(walk_part p, size_t n)
+{
+    double spacing = sqrt((p.x1 - p.x0) * (p.y1 - p.y0) / (double)n);
+    return p.walk < 8.0 * spacing * (double)(n - 1);
+}
+
 static int coherent(const double *xy, size_t n)
 {
     if (n < 2) return 1;
-    double x0 = xy[0], x1 = xy[0], y0 = xy[1], y1 = xy[1], walk = 0;
-    for (size_t i = 1; i < n; i++) {
-        const double x = xy[2 * i], y = xy[2 * i + 1];
-        walk += fabs(x - xy[2 * i - 2]) + fabs(y - xy[2 * i - 1]);
-        x0 = x < x0 ? x : x0, x1 = x > x1 ? x : x1;
-        y0 = y < y0 ? y : y0, y1 = y > y1 ? y : y1;
-    }
-    double spacing = sqrt((x1 - x0) * (y1 - y0) / (double)n);
-    return walk < 8.0 * spacing * (double)(n - 1);
+    return coherent_walk(numbering_walk(xy, 0, n), n);
 }
 
 /* The cell of generator i (not a duplicate) written at *cur of c's
@@ -585,6 +602,7 @@ static void circumcentres(const cvt_dt *dt, cvt_cells *c, size_t nd, double tol,
  * piece, the pieces handed out in turn (an atomic counter), and what a
  * piece makes depends on the piece alone, never on the thread that took
  * it or on the others:
+ *   - the numbering test (job_walk);
  *   - the circumcentres, by blocks of CC_BLOCK triangles;
  *   - the cells, by pieces of 2^shift generators (in generator order when
  *     they are numbered along a curve, else in insertion order), each
@@ -596,13 +614,14 @@ static void circumcentres(const cvt_dt *dt, cvt_cells *c, size_t nd, double tol,
  *     rows' starts moved with them;
  *   - numbered any other way: the rows laid out from the lengths the cells
  *     left in start (sums by pieces of generators, then the starts), and
- *     each piece's cells scattered to their rows.
+ *     each piece's cells scattered to their rows.  The rows are laid out
+ *     from the cells made, so none is short (fill_scattered's close-up has
+ *     nothing to do here), at the price of the copy.
  * Every cell is the one the serial code makes (the same circumcentres,
  * fan, clip and tolerance), so the cells are the same, bit for bit, on
- * any number of threads.  What stays serial is small: the domain's edges,
- * the numbering test (one pass over the generators, about 1% of the
- * build) and sums over the pieces. */
-enum { MIN_THREADED = 2048, CC_SHIFT = 13, CC_BLOCK = 1 << CC_SHIFT };
+ * any number of threads.  What stays serial is small: the domain's edges
+ * and sums over the pieces. */
+enum { MIN_THREADED = 2048, CC_SHIFT = 13, CC_BLOCK = 1 << CC_SHIFT, WALK_PIECES = 64 };
 
 /* log2 of the generators a piece: 64 pieces or more, of 256 to 4096. */
 static int piece_shift(size_t n)
@@ -626,6 +645,7 @@ typedef struct crew {
      * arrays, going to off[k] of the output (numbered at random: off[k]
      * is first the sum of the row lengths of generator piece k) */
     size_t *who, *lo, *hi, *off;
+    walk_part walks[WALK_PIECES]; /* the numbering test, by pieces */
     size_t made[CVT_POOL_MAX];
     cvt_status st[CVT_POOL_MAX];
     char why[CVT_POOL_MAX][256];
@@ -684,6 +704,19 @@ static cvt_status run_phase(crew *K, size_t count, cvt_pool_fn job)
             return K->st[w];
         }
     return CVT_OK;
+}
+
+/* The numbering test's walk by WALK_PIECES pieces of generators (the
+ * sums then added in piece order: the same on any number of threads; the
+ * rounding may differ from the serial test's, which at worst picks the
+ * other way, with the same cells). */
+static void job_walk(void *arg, int w)
+{
+    (void)w;
+    crew *K = arg;
+    const size_t n = K->dt->n_points;
+    for (size_t k; (k = next_piece(K)) < K->count;)
+        K->walks[k] = numbering_walk(K->dt->xy, k * n / WALK_PIECES, (k + 1) * n / WALK_PIECES);
 }
 
 /* The circumcentres of a block of triangles; their vertices' coordinates
@@ -874,6 +907,15 @@ static cvt_status build_threaded(crew *K)
 {
     cvt_cells *c = K->c;
     const size_t n = K->dt->n_points, nt = K->dt->n_tri;
+    CVT_TRY(run_phase(K, WALK_PIECES, job_walk));
+    walk_part all = K->walks[0];
+    for (int k = 1; k < WALK_PIECES; k++) {
+        const walk_part *p = &K->walks[k];
+        all.walk += p->walk;
+        all.x0 = p->x0 < all.x0 ? p->x0 : all.x0, all.x1 = p->x1 > all.x1 ? p->x1 : all.x1;
+        all.y0 = p->y0 < all.y0 ? p->y0 : all.y0, all.y1 = p->y1 > all.y1 ? p->y1 : all.y1;
+    }
+    K->scattered = !coherent_walk(all, n);
     CVT_TRY(run_phase(K, (nt + CC_BLOCK - 1) >> CC_SHIFT, job_cc));
     const size_t pieces = (n + K->piece - 1) >> K->shift;
     if (4 * pieces > c->cap_parts) CVT_TRY(CVT_GROW(c->alloc, c->parts, c->cap_parts, 4 * pieces));
@@ -916,17 +958,15 @@ static cvt_status build_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c
         CVT_TRY(cvt_grow(c->alloc, (void **)&c->cc_in, &c->cap_in, nt, 1));
     CVT_TRY(domain_edges(dom, c));
     c->n_clipped = 0;
-    int along = coherent(dt->xy, n);
     if (c->threads > 1 && c->pool && n >= MIN_THREADED) {
         crew K;
         memset(&K, 0, sizeof K);
         K.c = c, K.dt = dt, K.dom = dom, K.tol = tol, K.nd = nd;
         K.threads = c->threads, K.shift = piece_shift(n), K.piece = (size_t)1 << K.shift;
-        K.scattered = !along;
         atomic_init(&K.next, 0), atomic_init(&K.ends, 0), atomic_init(&K.failed, 0);
         return build_threaded(&K);
     }
-    if (!along) return fill_scattered(dt, dom, c, tol, nd);
+    if (!coherent(dt->xy, n)) return fill_scattered(dt, dom, c, tol, nd);
     circumcentres(dt, c, nd, tol, 0, nt);
     return fill_direct(dt, dom, c, tol);
 }
