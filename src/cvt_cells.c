@@ -303,7 +303,7 @@ typedef struct walk_part {
 
 /* The steps from generator i0 - 1 (when there is one) to i1 - 1 added up,
  * and their bounding box. */
-static walk_part numbering_walk(const double *xy, size_t i0, size_t i1)
+static CELL_INLINE walk_part numbering_walk(const double *xy, size_t i0, size_t i1)
 {
     size_t a = i0 ? i0 - 1 : 0;
     walk_part p = {0, xy[2 * a], xy[2 * a], xy[2 * a + 1], xy[2 * a + 1]};
