@@ -239,8 +239,8 @@ static size_t fan_vertices(const double *cc, const cvt_idx *fan, size_t m, doubl
  * generators of those): 1 when the fan closes after exactly m finite
  * triangles and no circumcentre repeats (the row is the cell), else 0 (the
  * row is partly written, the caller builds the cell with l2_cell). */
-static int walk_row(const cvt_dt *dt, const double *cc, double tol, cvt_idx i, cvt_idx t0,
-                    size_t m, double *ox, double *oy)
+static CELL_INLINE int walk_row(const cvt_dt *dt, const double *cc, double tol, cvt_idx i, cvt_idx t0,
+                                size_t m, double *ox, double *oy)
 {
     const cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
     const cvt_idx nt = (cvt_idx)dt->n_tri;
@@ -441,6 +441,27 @@ static void count(unsigned char *cnt, cvt_idx *marked, size_t *n_marked, cvt_idx
     else mark(cnt, marked, n_marked, v);
 }
 
+/* The rows closed up after short ones (fill_scattered's records in
+ * c->tstart, its flags after them): each row's length is its room, or, for
+ * a short one (flag 1), what it noted in its record. */
+static void close_rows(cvt_cells *c, size_t n)
+{
+    const cvt_idx *rec = c->tstart;
+    const unsigned char *cnt = (const unsigned char *)(c->tstart + 2 * n + 1);
+    double *vx = c->vx, *vy = c->vy;
+    size_t cur = 0;
+    for (size_t i = 0; i < n; i++) {
+        size_t from = rec[2 * i], len = cnt[i] ? rec[2 * i + 1] : rec[2 * i + 2] - from;
+        c->start[i] = (cvt_idx)cur;
+        if (cur != from) {
+            memmove(vx + cur, vx + from, len * sizeof *vx);
+            memmove(vy + cur, vy + from, len * sizeof *vy);
+        }
+        cur += len;
+    }
+    c->start[n] = (cvt_idx)cur;
+}
+
 /* Generators numbered any other way.  Walking them in their own order would
  * jump across the triangulation at every cell (about 4x slower at 1e6
  * points than the insertion order, whose rounds each follow a Hilbert
@@ -569,20 +590,7 @@ static CELL_NOINLINE cvt_status fill_scattered(const cvt_dt *dt, const cvt_domai
         c->n_clipped += (size_t)clipped;
         if (nk < room) rec[2 * (size_t)i + 1] = (cvt_idx)nk, cnt[i] = 1, shorts++;
     }
-    if (!shorts) return CVT_OK;
-    /* close up the rows: each row's length is its room, or, for a short
-     * one (cnt[i] = 1), what it noted in its record */
-    size_t cur = 0;
-    for (size_t i = 0; i < n; i++) {
-        size_t from = rec[2 * i], len = cnt[i] ? rec[2 * i + 1] : rec[2 * i + 2] - from;
-        c->start[i] = (cvt_idx)cur;
-        if (cur != from) {
-            memmove(vx + cur, vx + from, len * sizeof *vx);
-            memmove(vy + cur, vy + from, len * sizeof *vy);
-        }
-        cur += len;
-    }
-    c->start[n] = (cvt_idx)cur;
+    if (shorts) close_rows(c, n);
     return CVT_OK;
 }
 
@@ -605,25 +613,30 @@ static void circumcentres(const cvt_dt *dt, cvt_cells *c, size_t nd, double tol,
  * piece, the pieces handed out in turn (an atomic counter), and what a
  * piece makes depends on the piece alone, never on the thread that took
  * it or on the others:
- *   - the numbering test (job_walk);
- *   - the circumcentres, by blocks of CC_BLOCK triangles;
- *   - the cells, by pieces of 2^shift generators (in generator order when
- *     they are numbered along a curve, else in insertion order), each
- *     piece's cells one after the other in the arrays of the thread that
- *     took it; thread 0 takes them from the front, the others from the
- *     back;
- *   - numbered along a curve: the pieces copied into place (thread 0's,
- *     from the front, are there already: it wrote into the output), their
- *     rows' starts moved with them;
- *   - numbered any other way: the rows laid out from the lengths the cells
- *     left in start (sums by pieces of generators, then the starts), and
- *     each piece's cells scattered to their rows.  The rows are laid out
- *     from the cells made, so none is short (fill_scattered's close-up has
- *     nothing to do here), at the price of the copy.
+ *   - the numbering test (job_walk), by WALK_PIECES pieces;
+ * numbered along a curve (fill_direct's way):
+ *   - the circumcentres, by blocks of CC_BLOCK triangles (job_cc);
+ *   - the cells, by pieces of 2^shift generators, each piece's cells one
+ *     after the other in the arrays of the thread that took it; thread 0
+ *     takes them from the front, into the output itself, the others from
+ *     the back (job_cells);
+ *   - the other threads' pieces copied into place, their rows' starts
+ *     moved with them (job_join);
+ * numbered any other way (fill_scattered's way):
+ *   - the circumcentres and the row lengths counted over the triangles,
+ *     by blocks, each thread into byte counts of its own (job_count);
+ *   - by pieces of generators, the counts added up, the marked cells made
+ *     on the side and the pieces' row lengths summed (job_merge), then the
+ *     rows' starts and records, the marked cells copied to their rows
+ *     (job_starts);
+ *   - the other cells made into their rows, by pieces of the insertion
+ *     order (job_rows), short rows noted; then closed up (close_rows, in
+ *     the calling thread: one pass over the vertices, for sets with
+ *     cocircular generators only, such as a lattice).
  * Every cell is the one the serial code makes (the same circumcentres,
  * fan, clip and tolerance), so the cells are the same, bit for bit, on
- * any number of threads.  What stays serial is small: the domain's edges
- * and sums over the pieces. */
+ * any number of threads.  What else stays serial is small: the domain's
+ * edges, the threads' scratch sized, sums over the pieces. */
 enum { MIN_THREADED = 2048, CC_SHIFT = 13, CC_BLOCK = 1 << CC_SHIFT, WALK_PIECES = 64 };
 
 /* log2 of the generators a piece: 64 pieces or more, of 256 to 4096. */
@@ -642,14 +655,15 @@ typedef struct crew {
     size_t nd;               /* the domain's vertices */
     int threads, shift;
     size_t piece;            /* generators a piece, 2^shift */
-    int scattered;           /* cells made in insertion order */
+    int scattered;           /* numbered at random: fill_scattered's way */
     size_t count;            /* pieces of the current phase */
-    /* the cells' pieces: who[k] made piece k, at lo[k] .. hi[k] of its
-     * arrays, going to off[k] of the output (numbered at random: off[k]
-     * is first the sum of the row lengths of generator piece k) */
+    /* the pieces: who[k] made piece k, at lo[k] .. hi[k] of its arrays,
+     * going to off[k] of the output (numbered at random: who and lo for
+     * the marked cells of generator piece k, off[k] first the sum of its
+     * row lengths) */
     size_t *who, *lo, *hi, *off;
     walk_part walks[WALK_PIECES]; /* the numbering test, by pieces */
-    size_t made[CVT_POOL_MAX];
+    size_t made[CVT_POOL_MAX], shorts[CVT_POOL_MAX]; /* a thread's, set at its end */
     cvt_status st[CVT_POOL_MAX];
     char why[CVT_POOL_MAX][256];
     /* written while the threads run, each on a line of its own */
@@ -722,86 +736,66 @@ static void job_walk(void *arg, int w)
         K->walks[k] = numbering_walk(K->dt->xy, k * n / WALK_PIECES, (k + 1) * n / WALK_PIECES);
 }
 
-/* The circumcentres of a block of triangles; their vertices' coordinates
- * asked for ahead when the generators are numbered at random (the
- * triangles follow the insertion order, the coordinates the numbering). */
+/* The circumcentres of a block of triangles. */
 static void job_cc(void *arg, int w)
 {
     (void)w;
+    crew *K = arg;
+    const size_t nt = K->dt->n_tri;
+    for (size_t k; (k = next_piece(K)) < K->count;) {
+        size_t t0 = k << CC_SHIFT, t1 = t0 + CC_BLOCK < nt ? t0 + CC_BLOCK : nt;
+        circumcentres(K->dt, K->c, K->nd, K->tol, t0, t1);
+    }
+}
+
+/* Numbered at random (fill_scattered on threads): the circumcentres of a
+ * block of triangles, and the row lengths counted over them into this
+ * thread's own byte counts (work[w].tstart: MARKED for a generator whose
+ * cell is to be built to count it, as in fill_scattered; the ghosts marked
+ * with block 0).  The counts are added up after, which is exact. */
+static void job_count(void *arg, int w)
+{
     enum { TRI_AHEAD = 8 };
     crew *K = arg;
     const cvt_dt *dt = K->dt;
-    const size_t nt = dt->n_tri;
+    cvt_cells *c = K->c;
+    unsigned char *cnt = (unsigned char *)c->work[w].tstart;
+    const size_t nt = dt->n_tri, ng = dt->n_ghost, nd = K->nd;
+    const double *xy = dt->xy, *edges = c->edges, tol = K->tol;
+    double *cc = c->cc;
+    unsigned char *cc_in = c->cc_in;
+    memset(cnt, 0, dt->n_points);
     for (size_t k; (k = next_piece(K)) < K->count;) {
         size_t t0 = k << CC_SHIFT, t1 = t0 + CC_BLOCK < nt ? t0 + CC_BLOCK : nt;
-        if (!K->scattered) {
-            circumcentres(dt, K->c, K->nd, K->tol, t0, t1);
-            continue;
-        }
-        for (size_t t = t0; t < t1; t += TRI_AHEAD) {
-            size_t te = t + TRI_AHEAD < t1 ? t + TRI_AHEAD : t1;
-            for (size_t q = 3 * te; q < 3 * (te + TRI_AHEAD) && q < 3 * t1; q++)
-                __builtin_prefetch(dt->xy + 2 * (size_t)dt->tri_v[q]);
-            circumcentres(dt, K->c, K->nd, K->tol, t, te);
-        }
-    }
-}
-
-/* dst[0 .. m) = src[0 .. m), in blocks of four, the last one overlapping
- * the one before (a library call costs more than a few doubles); nothing
- * outside [0, m) is touched (the rows around belong to other threads). */
-static inline void copy_row(double *dst, const double *src, size_t m)
-{
-    if (m < 4) {
-        for (size_t q = 0; q < m; q++) dst[q] = src[q];
-        return;
-    }
-    double b[4];
-    for (size_t q = 0; q + 4 < m; q += 4) {
-        memcpy(b, src + q, sizeof b);
-        memcpy(dst + q, b, sizeof b);
-    }
-    memcpy(b, src + m - 4, sizeof b);
-    memcpy(dst + m - 4, b, sizeof b);
-}
-
-/* The cells of the generators order[k0 .. k1 - 1] (insertion order) one
- * after the other into c's vertices from *cur on, each row's length in
- * len[i] (0 for a duplicate). */
-static cvt_status cells_in_order(const cvt_dt *dt, const cvt_domain *dom, const cvt_cells *sh,
-                                 cvt_cells *c, double tol, size_t k0, size_t k1, cvt_idx *len,
-                                 size_t *cur, size_t *clipped)
-{
-    enum { AHEAD = 16, NEAR = 6 };
-    const cvt_idx *ord = dt->order;
-    size_t at = *cur, made = *clipped;
-    for (size_t k = k0; k < k1; k++) {
-        if (k + AHEAD < k1) {
-            cvt_idx j = ord[k + AHEAD];
-            __builtin_prefetch(dt->vert_tri + j);
-            __builtin_prefetch(len + j, 1);
-        }
-        if (k + NEAR < k1) {
-            cvt_idx t = dt->vert_tri[ord[k + NEAR]];
-            if (t != CVT_NONE) {
-                __builtin_prefetch(dt->tri_v + 3 * (size_t)t);
-                __builtin_prefetch(dt->tri_adj + 3 * (size_t)t);
+        for (size_t t = t0; t < t1; t++) {
+            const cvt_idx *v = dt->tri_v + 3 * t;
+            if (t + TRI_AHEAD < t1)
+                for (int q = 0; q < 3; q++) {
+                    cvt_idx u = v[3 * TRI_AHEAD + q];
+                    __builtin_prefetch(xy + 2 * (size_t)u);
+                    __builtin_prefetch(cnt + u, 1);
+                }
+            double x, y;
+            circumcentre(xy + 2 * (size_t)v[0], xy + 2 * (size_t)v[1], xy + 2 * (size_t)v[2], &x, &y);
+            cc[2 * t] = x, cc[2 * t + 1] = y;
+            int in = in_convex(edges, nd, x, y, tol);
+            cc_in[t] = (unsigned char)in;
+            if (!in) {
+                cnt[v[0]] = cnt[v[1]] = cnt[v[2]] = MARKED;
+                continue;
             }
+            for (int q = 0; q < 3; q++) cnt[v[q]] += cnt[v[q]] < MARKED;
         }
-        cvt_idx i = ord[k];
-        size_t from = at;
-        /* a duplicate has no first triangle (cvt_dt.h) */
-        if (dt->vert_tri[i] != CVT_NONE) CVT_TRY(put_cell(dt, dom, sh, c, tol, i, &at, &made));
-        len[i] = (cvt_idx)(at - from);
+        if (k == 0)
+            for (size_t t = nt; t < nt + ng; t++)
+                cnt[dt->tri_v[3 * t]] = cnt[dt->tri_v[3 * t + 1]] = MARKED;
     }
-    *cur = at, *clipped = made;
-    return CVT_OK;
 }
 
 static void job_cells(void *arg, int w)
 {
     crew *K = arg;
-    cvt_cells *c = K->c, *own = w || K->scattered ? &c->work[w] : c;
+    cvt_cells *c = K->c, *own = w ? &c->work[w] : c;
     const size_t n = K->dt->n_points;
     cvt_status st = cvt_cells_reserve_vertices(own, 0, 6 * (n / (size_t)K->threads) + 64);
     /* counters in this thread's own variables (the crew's share lines) */
@@ -809,10 +803,7 @@ static void job_cells(void *arg, int w)
     for (size_t k; st == CVT_OK && (k = next_end(K, w == 0)) < K->count;) {
         size_t i0 = k << K->shift, i1 = i0 + K->piece < n ? i0 + K->piece : n;
         K->who[k] = (size_t)w, K->lo[k] = cur;
-        if (K->scattered)
-            st = cells_in_order(K->dt, K->dom, c, own, K->tol, i0, i1, c->start, &cur, &made);
-        else
-            st = cells_range(K->dt, K->dom, c, own, K->tol, i0, i1, c->start, &cur, &made);
+        st = cells_range(K->dt, K->dom, c, own, K->tol, i0, i1, c->start, &cur, &made);
         K->hi[k] = cur;
     }
     if (st != CVT_OK) fail(K, w, st);
@@ -839,70 +830,128 @@ static void job_join(void *arg, int w)
     }
 }
 
-/* Numbered at random: the row lengths of generator piece k added up. */
-static void job_sums(void *arg, int w)
+/* Numbered at random: the threads' counts of generator piece k added up
+ * (into c's counts, after the rows of fill_scattered), each marked
+ * generator's cell made into this thread's vertices (the piece's, in
+ * generator order, from lo[k]) to count it, and the piece's row lengths
+ * (in start) added up in off[k]. */
+static void job_merge(void *arg, int w)
 {
-    (void)w;
     crew *K = arg;
-    const cvt_idx *len = K->c->start;
-    const size_t n = K->dt->n_points;
-    for (size_t k; (k = next_piece(K)) < K->count;) {
+    cvt_cells *c = K->c, *own = &c->work[w];
+    const cvt_dt *dt = K->dt;
+    const size_t n = dt->n_points;
+    unsigned char *cnt = (unsigned char *)(c->tstart + 2 * n + 1);
+    const unsigned char *part[CVT_POOL_MAX];
+    for (int q = 0; q < K->threads; q++) part[q] = (const unsigned char *)c->work[q].tstart;
+    size_t cur = 0, made = 0;
+    cvt_status st = CVT_OK;
+    for (size_t k; st == CVT_OK && (k = next_piece(K)) < K->count;) {
         const size_t i0 = k << K->shift, i1 = i0 + K->piece < n ? i0 + K->piece : n;
+        K->who[k] = (size_t)w, K->lo[k] = cur;
         size_t sum = 0;
-        for (size_t i = i0; i < i1; i++) sum += len[i];
+        for (size_t i = i0; i < i1 && st == CVT_OK; i++) {
+            /* marked by one thread (MARKED) or counted past a byte */
+            unsigned s = 0;
+            for (int q = 0; q < K->threads; q++) s += part[q][i];
+            size_t len = s;
+            if (s >= MARKED) {
+                size_t from = cur;
+                st = put_cell_slow(dt, K->dom, c, own, K->tol, (cvt_idx)i, &cur, &made);
+                len = cur - from, s = MARKED;
+            }
+            cnt[i] = (unsigned char)s;
+            c->start[i] = (cvt_idx)len;
+            sum += len;
+        }
         K->off[k] = sum;
     }
+    if (st != CVT_OK) fail(K, w, st);
+    K->made[w] = made;
 }
 
-/* ... then the rows' starts, from the piece's own (off[k]). */
+/* ... then the rows' starts of generator piece k from its own (off[k]),
+ * with each generator's record as in fill_scattered (row start, first
+ * triangle, none for a marked one), and the marked cells copied to their
+ * rows; the counts become the short rows' flags. */
 static void job_starts(void *arg, int w)
 {
     (void)w;
     crew *K = arg;
-    cvt_idx *start = K->c->start;
-    const size_t n = K->dt->n_points;
+    cvt_cells *c = K->c;
+    const cvt_dt *dt = K->dt;
+    const size_t n = dt->n_points;
+    cvt_idx *start = c->start, *rec = c->tstart;
+    unsigned char *cnt = (unsigned char *)(c->tstart + 2 * n + 1);
     for (size_t k; (k = next_piece(K)) < K->count;) {
         const size_t i0 = k << K->shift, i1 = i0 + K->piece < n ? i0 + K->piece : n;
-        size_t pos = K->off[k];
+        const cvt_cells *f = &c->work[K->who[k]];
+        size_t pos = K->off[k], p = K->lo[k];
         for (size_t i = i0; i < i1; i++) {
             size_t m = start[i];
-            start[i] = (cvt_idx)pos, pos += m;
+            int mk = cnt[i] == MARKED;
+            start[i] = (cvt_idx)pos;
+            rec[2 * i] = (cvt_idx)pos, rec[2 * i + 1] = mk ? CVT_NONE : dt->vert_tri[i];
+            if (mk) {
+                memcpy(c->vx + pos, f->vx + p, m * sizeof *c->vx);
+                memcpy(c->vy + pos, f->vy + p, m * sizeof *c->vy);
+                p += m;
+            }
+            cnt[i] = 0;
+            pos += m;
         }
     }
 }
 
-/* ... then piece k of the cells (insertion order) read where it was made,
- * one cell after the other, each written to its row. */
-static void job_scatter(void *arg, int w)
+/* ... then the other cells of insertion-order piece k, each made into its
+ * row (fill_scattered's loop); a short one noted in its record and flag,
+ * counted in shorts[w]. */
+static void job_rows(void *arg, int w)
 {
-    (void)w;
     enum { AHEAD = 16, NEAR = 6 };
     crew *K = arg;
-    cvt_cells *c = K->c;
-    const cvt_idx *ord = K->dt->order, *start = c->start;
+    cvt_cells *c = K->c, *own = &c->work[w];
+    const cvt_dt *dt = K->dt;
+    const size_t n = dt->n_points;
+    const double tol = K->tol, *cc = c->cc;
+    cvt_idx *rec = c->tstart;
+    unsigned char *cnt = (unsigned char *)(c->tstart + 2 * n + 1);
+    const cvt_idx *ord = dt->order;
     double *vx = c->vx, *vy = c->vy;
-    const size_t n = K->dt->n_points;
-    for (size_t k; (k = next_piece(K)) < K->count;) {
+    size_t shorts = 0, made = 0;
+    cvt_status st = CVT_OK;
+    for (size_t k; st == CVT_OK && (k = next_piece(K)) < K->count;) {
         const size_t k0 = k << K->shift, k1 = k0 + K->piece < n ? k0 + K->piece : n;
-        const cvt_cells *f = &c->work[K->who[k]];
-        const double *fx = f->vx, *fy = f->vy;
-        size_t p = K->lo[k];
         for (size_t q = k0; q < k1; q++) {
-            if (q + AHEAD < k1) __builtin_prefetch(start + ord[q + AHEAD]);
+            if (q + AHEAD < k1) __builtin_prefetch(rec + 2 * (size_t)ord[q + AHEAD]);
             if (q + NEAR < k1) {
-                size_t r = start[ord[q + NEAR]];
-                __builtin_prefetch(vx + r, 1);
-                __builtin_prefetch(vy + r, 1);
-                __builtin_prefetch(vx + r + 7, 1);
-                __builtin_prefetch(vy + r + 7, 1);
+                const cvt_idx *r = rec + 2 * (size_t)ord[q + NEAR];
+                if (r[1] != CVT_NONE) {
+                    __builtin_prefetch(dt->tri_v + 3 * (size_t)r[1]);
+                    __builtin_prefetch(dt->tri_adj + 3 * (size_t)r[1]);
+                }
+                __builtin_prefetch(vx + r[0], 1);
+                __builtin_prefetch(vy + r[0], 1);
             }
-            const cvt_idx i = ord[q];
-            const size_t pos = start[i], m = start[i + 1] - pos;
-            copy_row(vx + pos, fx + p, m);
-            copy_row(vy + pos, fy + p, m);
-            p += m;
+            cvt_idx i = ord[q];
+            const cvt_idx *r = rec + 2 * (size_t)i;
+            if (r[1] == CVT_NONE) continue; /* a duplicate, or marked */
+            size_t row = r[0], room = r[2] - row;
+            if (walk_row(dt, cc, tol, i, r[1], room, vx + row, vy + row)) continue;
+            size_t nk = 0;
+            st = put_cell_slow(dt, K->dom, c, own, tol, i, &nk, &made);
+            if (st != CVT_OK) break;
+            if (nk > room) {
+                st = cvt_internal_error(__FILE__, __LINE__, "nk <= room");
+                break;
+            }
+            memcpy(vx + row, own->vx, nk * sizeof *vx);
+            memcpy(vy + row, own->vy, nk * sizeof *vy);
+            if (nk < room) rec[2 * (size_t)i + 1] = (cvt_idx)nk, cnt[i] = 1, shorts++;
         }
     }
+    if (st != CVT_OK) fail(K, w, st);
+    K->made[w] = made, K->shorts[w] = shorts;
 }
 
 /* The cells on c's threads (build_l2 has sized cc, cc_in and the edges). */
@@ -919,26 +968,42 @@ static cvt_status build_threaded(crew *K)
         all.y0 = p->y0 < all.y0 ? p->y0 : all.y0, all.y1 = p->y1 > all.y1 ? p->y1 : all.y1;
     }
     K->scattered = !coherent_walk(all, n);
-    CVT_TRY(run_phase(K, (nt + CC_BLOCK - 1) >> CC_SHIFT, job_cc));
-    const size_t pieces = (n + K->piece - 1) >> K->shift;
+    const size_t pieces = (n + K->piece - 1) >> K->shift, blocks = (nt + CC_BLOCK - 1) >> CC_SHIFT;
     if (4 * pieces > c->cap_parts) CVT_TRY(CVT_GROW(c->alloc, c->parts, c->cap_parts, 4 * pieces));
     K->who = c->parts, K->lo = K->who + pieces, K->hi = K->lo + pieces, K->off = K->hi + pieces;
-    atomic_store(&K->ends, (uint64_t)pieces);
-    CVT_TRY(run_phase(K, pieces, job_cells));
     c->n_clipped = 0;
-    for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w];
     if (K->scattered) {
-        CVT_TRY(run_phase(K, pieces, job_sums));
+        /* c's records and counts as in fill_scattered, each thread's own
+         * counts in its tstart */
+        const size_t cw = (n + sizeof(cvt_idx) - 1) / sizeof(cvt_idx);
+        if (2 * n + 1 + cw > c->cap_ts)
+            CVT_TRY(cvt_grow(c->alloc, (void **)&c->tstart, &c->cap_ts, 2 * n + 1 + cw, sizeof(cvt_idx)));
+        for (int w = 0; w < K->threads; w++) {
+            cvt_cells *own = &c->work[w];
+            if (cw > own->cap_ts)
+                CVT_TRY(cvt_grow(own->alloc, (void **)&own->tstart, &own->cap_ts, cw, sizeof(cvt_idx)));
+        }
+        CVT_TRY(run_phase(K, blocks, job_count));
+        CVT_TRY(run_phase(K, pieces, job_merge));
+        for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w];
         size_t total = 0;
         for (size_t k = 0; k < pieces; k++) {
             size_t m = K->off[k];
             K->off[k] = total, total += m;
         }
-        CVT_TRY(run_phase(K, pieces, job_starts));
-        c->start[n] = (cvt_idx)total;
         CVT_TRY(cvt_cells_reserve_vertices(c, 0, total));
-        return run_phase(K, pieces, job_scatter);
+        CVT_TRY(run_phase(K, pieces, job_starts));
+        c->start[n] = (cvt_idx)total, c->tstart[2 * n] = (cvt_idx)total;
+        CVT_TRY(run_phase(K, pieces, job_rows));
+        size_t shorts = 0;
+        for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w], shorts += K->shorts[w];
+        if (shorts) close_rows(c, n);
+        return CVT_OK;
     }
+    CVT_TRY(run_phase(K, blocks, job_cc));
+    atomic_store(&K->ends, (uint64_t)pieces);
+    CVT_TRY(run_phase(K, pieces, job_cells));
+    for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w];
     size_t total = 0;
     for (size_t k = 0; k < pieces; k++) K->off[k] = total, total += K->hi[k] - K->lo[k];
     /* thread 0's pieces, from the front, are in place already */

@@ -45,7 +45,8 @@ typedef struct cvt_cells {
                            before their gather (see cvt_cells_linf.c) */
     size_t cap_t;
     cvt_idx *tstart;    /* the same: L2, row lengths and starts, marked
-                           cells; L-inf, the renumbering's index arrays */
+                           cells (a thread's scratch: its row counts);
+                           L-inf, the renumbering's index arrays */
     size_t cap_ts;
     size_t n_clipped;   /* cells that needed clipping in the last build */
     /* threads (cvt_cells_set_threads): the pool, and one scratch set a

@@ -502,8 +502,8 @@ static size_t l2_thread_set(int k, double *xy, const cvt_domain *unit, const cvt
     size_t n = 0;
     *dom = unit;
     switch (k) {
-    case 0: /* numbered at random: made in insertion order, scattered */
-    case 1: /* the same points numbered along rows: joined in place */
+    case 0: /* numbered at random: counted rows, made in insertion order */
+    case 1: /* numbered along rows: made in pieces, joined */
         n = 40000;
         for (size_t i = 0; i < 2 * n; i++) xy[i] = cvt_rng_uniform(&r);
         if (k == 1) number_along_rows(xy, n, unit);
@@ -602,11 +602,11 @@ static void make_hexagon(cvt_domain *hx)
 /* Every set built in the calling thread, and then on 2, 3 and 5 threads
  * (the last one twice, its buffers reused), must give the same rows and
  * vertices, bit for bit; the serial cells' areas add up to the domain's.
- * The sets take every way of both builds: random numberings (serial:
- * counted rows, short rows closed up on the lattice; threads: made in
- * insertion order, scattered to rows laid out after), numberings along a
- * curve (made in place, joined), duplicates, clipped cells on the
- * boundary, a polygon domain. */
+ * The sets take every way of both builds: random numberings (rows
+ * counted over the triangles, on threads each thread's counts added up;
+ * cells made on the side and copied; short rows closed up on the
+ * shuffled lattice), numberings along a curve (on threads made in pieces,
+ * joined), duplicates, clipped cells on the boundary, a polygon domain. */
 static void test_cells_l2_threads(void)
 {
     double *xy = malloc(2 * THREAD_ROOM * sizeof *xy);
@@ -712,7 +712,7 @@ static void f_free(void *ctx, void *p)
  * up and of two builds fails, for every k until none does; each call then
  * answers CVT_ERR_NOMEM or succeeds with the serial cells, and nothing is
  * left allocated after cvt_cells_free.  Both threaded ways: numbered at
- * random (scattered) and along rows (joined). */
+ * random (counted rows) and along rows (joined). */
 static void test_cells_l2_threads_nomem(void)
 {
     const size_t n = 6000;
