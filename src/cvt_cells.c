@@ -664,8 +664,8 @@ typedef struct crew {
     size_t *who, *lo, *hi, *off;
     walk_part walks[WALK_PIECES]; /* the numbering test, by pieces */
     size_t made[CVT_POOL_MAX], shorts[CVT_POOL_MAX]; /* a thread's, set at its end */
-    cvt_status st[CVT_POOL_MAX];
-    char why[CVT_POOL_MAX][256];
+    cvt_status st;           /* the first failure's, and its place */
+    char why[256];
     /* written while the threads run, each on a line of its own */
     _Alignas(64) atomic_size_t next; /* the next piece to hand out */
     /* the cells' pieces, handed out from both ends: the next front piece
@@ -695,16 +695,19 @@ static size_t next_end(crew *K, int front)
     }
 }
 
+/* A thread's failure: the first one is kept (the others stop at their
+ * next piece). */
 static void fail(crew *K, int w, cvt_status st)
 {
-    K->st[w] = st;
+    (void)w;
+    if (atomic_exchange(&K->failed, 1)) return;
+    K->st = st;
     if (st == CVT_ERR_INTERNAL) {
         const char *m = cvt_last_internal_error();
         size_t l = strlen(m);
-        l = l < sizeof K->why[w] - 1 ? l : sizeof K->why[w] - 1;
-        memcpy(K->why[w], m, l), K->why[w][l] = 0;
+        l = l < sizeof K->why - 1 ? l : sizeof K->why - 1;
+        memcpy(K->why, m, l), K->why[l] = 0;
     }
-    atomic_store(&K->failed, 1);
 }
 
 /* Runs a phase of count pieces, job on every thread; the first failure's
@@ -713,14 +716,9 @@ static cvt_status run_phase(crew *K, size_t count, cvt_pool_fn job)
 {
     K->count = count;
     atomic_store(&K->next, 0);
-    for (int w = 0; w < K->threads; w++) K->st[w] = CVT_OK;
     cvt_pool_run(K->c->pool, job, K);
-    for (int w = 0; w < K->threads; w++)
-        if (K->st[w] != CVT_OK) {
-            if (K->st[w] == CVT_ERR_INTERNAL) return cvt_internal_error_text(K->why[w]);
-            return K->st[w];
-        }
-    return CVT_OK;
+    if (!atomic_load(&K->failed)) return CVT_OK;
+    return K->st == CVT_ERR_INTERNAL ? cvt_internal_error_text(K->why) : K->st;
 }
 
 /* The numbering test's walk by WALK_PIECES pieces of generators (the
