@@ -45,7 +45,8 @@ typedef struct cvt_cells {
                            before their gather (see cvt_cells_linf.c) */
     size_t cap_t;
     cvt_idx *tstart;    /* the same: L2, row lengths and starts, marked
-                           cells; L-inf, the renumbering's index arrays */
+                           cells (a thread's scratch: its row counts);
+                           L-inf, the renumbering's index arrays */
     size_t cap_ts;
     size_t n_clipped;   /* cells that needed clipping in the last build */
     /* threads (cvt_cells_set_threads): the pool, and one scratch set a
@@ -64,8 +65,8 @@ void cvt_cells_init(cvt_cells *c, const cvt_allocator *a);
 void cvt_cells_free(cvt_cells *c);
 
 /* Threads for the builds: 1 (the default) builds in the calling thread;
- * k > 1 starts a pool of k - 1 more that the L-inf cells share out (the L2
- * cells are made in the calling thread); 0 means one a processor online.
+ * k > 1 starts a pool of k - 1 more that the builds share out (in both
+ * norms, from a few thousand generators on); 0 means one a processor online.
  * The cells are the same, bit for bit, for every count.  With more than
  * one, c's allocator is called from several threads (malloc may be).
  * The pool lives until the next call or cvt_cells_free.  Errors:
