@@ -23,7 +23,6 @@
 
 #include <float.h>
 #include <math.h>
-#include <stdatomic.h>
 #include <string.h>
 
 #define NXT(i) ((i) == 2 ? 0 : (i) + 1)
@@ -657,7 +656,6 @@ typedef struct crew {
     int threads, shift;
     size_t piece;            /* generators a piece, 2^shift */
     int scattered;           /* numbered at random: fill_scattered's way */
-    size_t count;            /* pieces of the current phase */
     /* the pieces: who[k] made piece k, at lo[k] .. hi[k] of its arrays,
      * going to off[k] of the output (numbered at random: who and lo for
      * the marked cells of generator piece k, off[k] first the sum of its
@@ -665,62 +663,12 @@ typedef struct crew {
     size_t *who, *lo, *hi, *off;
     walk_part walks[WALK_PIECES]; /* the numbering test, by pieces */
     size_t made[CVT_POOL_MAX], shorts[CVT_POOL_MAX]; /* a thread's, set at its end */
-    cvt_status st;           /* the first failure's, and its place */
-    char why[256];
-    /* written while the threads run, each on a line of its own */
-    _Alignas(64) atomic_size_t next; /* the next piece to hand out */
-    /* the cells' pieces, handed out from both ends: the next front piece
-     * in the high half, the back end in the low */
-    _Alignas(64) _Atomic uint64_t ends;
-    _Alignas(64) atomic_int failed;
+    cvt_pieces P;            /* the current phase's pieces (the cells': from both ends) */
 } crew;
 
-static size_t next_piece(crew *K)
-{
-    if (atomic_load_explicit(&K->failed, memory_order_relaxed)) return K->count;
-    size_t k = atomic_fetch_add_explicit(&K->next, 1, memory_order_relaxed);
-    return k < K->count ? k : K->count;
-}
 
-static size_t next_end(crew *K, int front)
-{
-    if (atomic_load_explicit(&K->failed, memory_order_relaxed)) return K->count;
-    uint64_t v = atomic_load_explicit(&K->ends, memory_order_relaxed);
-    for (;;) {
-        uint64_t f = v >> 32, b = v & 0xffffffffu;
-        if (f >= b) return K->count;
-        uint64_t nv = front ? ((f + 1) << 32) | b : (f << 32) | (b - 1);
-        if (atomic_compare_exchange_weak_explicit(&K->ends, &v, nv, memory_order_relaxed,
-                                                  memory_order_relaxed))
-            return (size_t)(front ? f : b - 1);
-    }
-}
 
-/* A thread's failure: the first one is kept (the others stop at their
- * next piece). */
-static void fail(crew *K, int w, cvt_status st)
-{
-    (void)w;
-    if (atomic_exchange(&K->failed, 1)) return;
-    K->st = st;
-    if (st == CVT_ERR_INTERNAL) {
-        const char *m = cvt_last_internal_error();
-        size_t l = strlen(m);
-        l = l < sizeof K->why - 1 ? l : sizeof K->why - 1;
-        memcpy(K->why, m, l), K->why[l] = 0;
-    }
-}
 
-/* Runs a phase of count pieces, job on every thread; the first failure's
- * status (an internal error's place carried to the caller's thread). */
-static cvt_status run_phase(crew *K, size_t count, cvt_pool_fn job)
-{
-    K->count = count;
-    atomic_store(&K->next, 0);
-    cvt_pool_run(K->c->pool, job, K);
-    if (!atomic_load(&K->failed)) return CVT_OK;
-    return K->st == CVT_ERR_INTERNAL ? cvt_internal_error_text(K->why) : K->st;
-}
 
 /* The numbering test's walk by WALK_PIECES pieces of generators (the
  * sums then added in piece order: the same on any number of threads; the
@@ -731,7 +679,7 @@ static void job_walk(void *arg, int w)
     (void)w;
     crew *K = arg;
     const size_t n = K->dt->n_points;
-    for (size_t k; (k = next_piece(K)) < K->count;)
+    for (size_t k; (k = cvt_pieces_next(&K->P)) < K->P.count;)
         K->walks[k] = numbering_walk(K->dt->xy, k * n / WALK_PIECES, (k + 1) * n / WALK_PIECES);
 }
 
@@ -741,7 +689,7 @@ static void job_cc(void *arg, int w)
     (void)w;
     crew *K = arg;
     const size_t nt = K->dt->n_tri;
-    for (size_t k; (k = next_piece(K)) < K->count;) {
+    for (size_t k; (k = cvt_pieces_next(&K->P)) < K->P.count;) {
         size_t t0 = k << CC_SHIFT, t1 = t0 + CC_BLOCK < nt ? t0 + CC_BLOCK : nt;
         circumcentres(K->dt, K->c, K->nd, K->tol, t0, t1);
     }
@@ -764,7 +712,7 @@ static void job_count(void *arg, int w)
     double *cc = c->cc;
     unsigned char *cc_in = c->cc_in;
     memset(cnt, 0, dt->n_points);
-    for (size_t k; (k = next_piece(K)) < K->count;) {
+    for (size_t k; (k = cvt_pieces_next(&K->P)) < K->P.count;) {
         size_t t0 = k << CC_SHIFT, t1 = t0 + CC_BLOCK < nt ? t0 + CC_BLOCK : nt;
         for (size_t t = t0; t < t1; t++) {
             const cvt_idx *v = dt->tri_v + 3 * t;
@@ -799,13 +747,13 @@ static void job_cells(void *arg, int w)
     cvt_status st = cvt_cells_reserve_vertices(own, 0, 6 * (n / (size_t)K->threads) + 64);
     /* counters in this thread's own variables (the crew's share lines) */
     size_t cur = 0, made = 0;
-    for (size_t k; st == CVT_OK && (k = next_end(K, w == 0)) < K->count;) {
+    for (size_t k; st == CVT_OK && (k = cvt_pieces_next_end(&K->P, w == 0)) < K->P.count;) {
         size_t i0 = k << K->shift, i1 = i0 + K->piece < n ? i0 + K->piece : n;
         K->who[k] = (size_t)w, K->lo[k] = cur;
         st = cells_range(K->dt, K->dom, c, own, K->tol, i0, i1, c->start, &cur, &made);
         K->hi[k] = cur;
     }
-    if (st != CVT_OK) fail(K, w, st);
+    if (st != CVT_OK) cvt_pieces_fail(&K->P, st);
     K->made[w] = made;
 }
 
@@ -817,7 +765,7 @@ static void job_join(void *arg, int w)
     crew *K = arg;
     cvt_cells *c = K->c;
     const size_t n = K->dt->n_points;
-    for (size_t k; (k = next_piece(K)) < K->count;) {
+    for (size_t k; (k = cvt_pieces_next(&K->P)) < K->P.count;) {
         if (K->who[k] == 0) continue; /* made in place */
         const cvt_cells *from = &c->work[K->who[k]];
         const size_t lo = K->lo[k], m = K->hi[k] - lo, off = K->off[k];
@@ -845,7 +793,7 @@ static void job_merge(void *arg, int w)
     for (int q = 0; q < K->threads; q++) part[q] = (const unsigned char *)c->work[q].tstart;
     size_t cur = 0, made = 0;
     cvt_status st = CVT_OK;
-    for (size_t k; st == CVT_OK && (k = next_piece(K)) < K->count;) {
+    for (size_t k; st == CVT_OK && (k = cvt_pieces_next(&K->P)) < K->P.count;) {
         const size_t i0 = k << K->shift, i1 = i0 + K->piece < n ? i0 + K->piece : n;
         K->who[k] = (size_t)w, K->lo[k] = cur;
         size_t sum = 0;
@@ -865,7 +813,7 @@ static void job_merge(void *arg, int w)
         }
         K->off[k] = sum;
     }
-    if (st != CVT_OK) fail(K, w, st);
+    if (st != CVT_OK) cvt_pieces_fail(&K->P, st);
     K->made[w] = made;
 }
 
@@ -882,7 +830,7 @@ static void job_starts(void *arg, int w)
     const size_t n = dt->n_points;
     cvt_idx *start = c->start, *rec = c->tstart;
     unsigned char *cnt = (unsigned char *)(c->tstart + 2 * n + 1);
-    for (size_t k; (k = next_piece(K)) < K->count;) {
+    for (size_t k; (k = cvt_pieces_next(&K->P)) < K->P.count;) {
         const size_t i0 = k << K->shift, i1 = i0 + K->piece < n ? i0 + K->piece : n;
         const cvt_cells *f = &c->work[K->who[k]];
         size_t pos = K->off[k], p = K->lo[k];
@@ -919,7 +867,7 @@ static void job_rows(void *arg, int w)
     double *vx = c->vx, *vy = c->vy;
     size_t shorts = 0, made = 0;
     cvt_status st = CVT_OK;
-    for (size_t k; st == CVT_OK && (k = next_piece(K)) < K->count;) {
+    for (size_t k; st == CVT_OK && (k = cvt_pieces_next(&K->P)) < K->P.count;) {
         const size_t k0 = k << K->shift, k1 = k0 + K->piece < n ? k0 + K->piece : n;
         for (size_t q = k0; q < k1; q++) {
             if (q + AHEAD < k1) __builtin_prefetch(rec + 2 * (size_t)ord[q + AHEAD]);
@@ -949,7 +897,7 @@ static void job_rows(void *arg, int w)
             if (nk < room) rec[2 * (size_t)i + 1] = (cvt_idx)nk, cnt[i] = 1, shorts++;
         }
     }
-    if (st != CVT_OK) fail(K, w, st);
+    if (st != CVT_OK) cvt_pieces_fail(&K->P, st);
     K->made[w] = made, K->shorts[w] = shorts;
 }
 
@@ -958,7 +906,7 @@ static cvt_status build_threaded(crew *K)
 {
     cvt_cells *c = K->c;
     const size_t n = K->dt->n_points, nt = K->dt->n_tri;
-    CVT_TRY(run_phase(K, WALK_PIECES, job_walk));
+    CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, WALK_PIECES, job_walk, K));
     walk_part all = K->walks[0];
     for (int k = 1; k < WALK_PIECES; k++) {
         const walk_part *p = &K->walks[k];
@@ -982,8 +930,8 @@ static cvt_status build_threaded(crew *K)
             if (cw > own->cap_ts)
                 CVT_TRY(cvt_grow(own->alloc, (void **)&own->tstart, &own->cap_ts, cw, sizeof(cvt_idx)));
         }
-        CVT_TRY(run_phase(K, blocks, job_count));
-        CVT_TRY(run_phase(K, pieces, job_merge));
+        CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, blocks, job_count, K));
+        CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_merge, K));
         for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w];
         size_t total = 0;
         for (size_t k = 0; k < pieces; k++) {
@@ -991,17 +939,16 @@ static cvt_status build_threaded(crew *K)
             K->off[k] = total, total += m;
         }
         CVT_TRY(cvt_cells_reserve_vertices(c, 0, total));
-        CVT_TRY(run_phase(K, pieces, job_starts));
+        CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_starts, K));
         c->start[n] = (cvt_idx)total, c->tstart[2 * n] = (cvt_idx)total;
-        CVT_TRY(run_phase(K, pieces, job_rows));
+        CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_rows, K));
         size_t shorts = 0;
         for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w], shorts += K->shorts[w];
         if (shorts) close_rows(c, n);
         return CVT_OK;
     }
-    CVT_TRY(run_phase(K, blocks, job_cc));
-    atomic_store(&K->ends, (uint64_t)pieces);
-    CVT_TRY(run_phase(K, pieces, job_cells));
+    CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, blocks, job_cc, K));
+    CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_cells, K));
     for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w];
     size_t total = 0;
     for (size_t k = 0; k < pieces; k++) K->off[k] = total, total += K->hi[k] - K->lo[k];
@@ -1010,7 +957,7 @@ static cvt_status build_threaded(crew *K)
     while (front < pieces && K->who[front] == 0) front++;
     const size_t kept = front < pieces ? K->off[front] : total;
     CVT_TRY(cvt_cells_reserve_vertices(c, kept, total - kept));
-    CVT_TRY(run_phase(K, pieces, job_join));
+    CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_join, K));
     c->start[n] = (cvt_idx)total;
     return CVT_OK;
 }
@@ -1030,7 +977,6 @@ static cvt_status build_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c
         memset(&K, 0, sizeof K);
         K.c = c, K.dt = dt, K.dom = dom, K.tol = tol, K.nd = nd;
         K.threads = c->threads, K.shift = piece_shift(n), K.piece = (size_t)1 << K.shift;
-        atomic_init(&K.next, 0), atomic_init(&K.ends, 0), atomic_init(&K.failed, 0);
         return build_threaded(&K);
     }
     if (!coherent(dt->xy, n)) return fill_scattered(dt, dom, c, tol, nd);

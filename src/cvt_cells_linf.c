@@ -68,7 +68,6 @@
 
 #include <float.h>
 #include <math.h>
-#include <stdatomic.h>
 #include <string.h>
 
 #define NXT(i) ((i) == 2 ? 0 : (i) + 1)
@@ -2592,47 +2591,19 @@ typedef struct crew {
     int threads;
     size_t piece;            /* generators a piece of the cells, 2^shift */
     int shift;               /* (piece_shift) */
-    atomic_size_t next;      /* the next piece to hand out */
-    /* the cells' pieces, handed out from both ends: thread 0 takes them
-     * from the front (into the output itself, when joined), the others
-     * from the back; the next front piece in the high half, the back end
-     * in the low */
-    _Atomic uint64_t ends;
-    atomic_int failed;
-    size_t count;            /* pieces of the current phase */
+    /* the current phase's pieces; the cells' from both ends: thread 0
+     * takes them from the front (into the output itself, when joined),
+     * the others from the back */
+    cvt_pieces P;
     /* the cells' pieces: who[k] made piece k, at lo[k] .. hi[k] of its
      * arrays, going to off[k] of the output */
     size_t *who, *lo, *hi, *off;
     size_t made[CVT_POOL_MAX];
-    cvt_status st[CVT_POOL_MAX];
-    char why[256]; /* the first internal error's place */
     /* the gather (generators numbered at random) */
     const cvt_idx *row, *inv;
 } crew;
 
-/* The next piece for a thread, or count when there is none (or a thread
- * failed). */
-static size_t next_piece(crew *K)
-{
-    if (atomic_load_explicit(&K->failed, memory_order_relaxed)) return K->count;
-    size_t k = atomic_fetch_add_explicit(&K->next, 1, memory_order_relaxed);
-    return k < K->count ? k : K->count;
-}
 
-/* The next piece of the cells from the front or the back, or count. */
-static size_t next_end(crew *K, int front)
-{
-    if (atomic_load_explicit(&K->failed, memory_order_relaxed)) return K->count;
-    uint64_t v = atomic_load_explicit(&K->ends, memory_order_relaxed);
-    for (;;) {
-        uint64_t f = v >> 32, b = v & 0xffffffffu;
-        if (f >= b) return K->count;
-        uint64_t nv = front ? ((f + 1) << 32) | b : (f << 32) | (b - 1);
-        if (atomic_compare_exchange_weak_explicit(&K->ends, &v, nv, memory_order_relaxed,
-                                                  memory_order_relaxed))
-            return (size_t)(front ? f : b - 1);
-    }
-}
 
 /* The end of piece k of the cells' n generators (it begins at k piece). */
 static inline size_t piece_end(const crew *K, size_t k, size_t n)
@@ -2640,36 +2611,7 @@ static inline size_t piece_end(const crew *K, size_t k, size_t n)
     return (k + 1) * K->piece < n ? (k + 1) * K->piece : n;
 }
 
-static void fail(crew *K, int w, cvt_status st)
-{
-    K->st[w] = st;
-    /* the first failure only writes why */
-    if (atomic_exchange(&K->failed, 1) == 0 && st == CVT_ERR_INTERNAL) {
-        const char *m = cvt_last_internal_error();
-        size_t l = strlen(m);
-        l = l < sizeof K->why - 1 ? l : sizeof K->why - 1;
-        memcpy(K->why, m, l), K->why[l] = 0;
-    }
-}
 
-/* Runs a phase: count pieces, job on every thread; the first failure's
- * status (its internal error's place carried to the caller's thread). */
-static cvt_status run_phase(crew *K, size_t count, cvt_pool_fn job)
-{
-    K->count = count;
-    atomic_store(&K->next, 0);
-    for (int w = 0; w < K->threads; w++) K->st[w] = CVT_OK;
-    K->why[0] = 0;
-    cvt_pool_run(K->c->pool, job, K);
-    if (!atomic_load(&K->failed)) return CVT_OK;
-    /* an internal error first (its place is kept), else the first status */
-    for (int w = 0; w < K->threads; w++)
-        if (K->st[w] == CVT_ERR_INTERNAL)
-            return cvt_internal_error_text(K->why[0] ? K->why : "cvt_cells_linf.c: in a worker");
-    for (int w = 0; w < K->threads; w++)
-        if (K->st[w] != CVT_OK) return K->st[w];
-    return CVT_ERR_INTERNAL;
-}
 
 static void job_certify(void *arg, int w)
 {
@@ -2677,7 +2619,7 @@ static void job_certify(void *arg, int w)
     builder *b = &K->W[w];
     const size_t nt = b->dt->n_tri;
     if (w) certify_clear(b);
-    for (size_t k; (k = next_piece(K)) < K->count;) {
+    for (size_t k; (k = cvt_pieces_next(&K->P)) < K->P.count;) {
         size_t t0 = k * CERT_BLOCK, t1 = t0 + CERT_BLOCK < nt ? t0 + CERT_BLOCK : nt;
         certify_block(b, t0, t1);
     }
@@ -2688,7 +2630,7 @@ static void job_states(void *arg, int w)
     crew *K = arg;
     builder *b = &K->W[w];
     const size_t nt = b->dt->n_tri;
-    for (size_t k; (k = next_piece(K)) < K->count;)
+    for (size_t k; (k = cvt_pieces_next(&K->P)) < K->P.count;)
         certify_states(b, k * CERT_BLOCK, k * CERT_BLOCK + CERT_BLOCK < nt ? k * CERT_BLOCK + CERT_BLOCK : nt);
 }
 
@@ -2697,7 +2639,7 @@ static void job_scan(void *arg, int w)
     crew *K = arg;
     builder *b = &K->W[w];
     const size_t nt = b->dt->n_tri;
-    for (size_t k; (k = next_piece(K)) < K->count;) {
+    for (size_t k; (k = cvt_pieces_next(&K->P)) < K->P.count;) {
         size_t t1 = k * CERT_BLOCK + CERT_BLOCK < nt ? k * CERT_BLOCK + CERT_BLOCK : nt;
         for (size_t t = k * CERT_BLOCK; t < t1; t++)
             if (b->tstate[t] == TRI_CERT) tri_square(b, (cvt_idx)t);
@@ -2712,19 +2654,19 @@ static void job_cells(void *arg, int w)
     const size_t n = b->dt->n_points;
     cvt_status st = cvt_cells_reserve_vertices(own, 0, 16 * (n / (size_t)K->threads) + 64);
     if (st != CVT_OK) {
-        fail(K, w, st);
+        cvt_pieces_fail(&K->P, st);
         return;
     }
     /* counters in this thread's own variables (the crew's are on shared
      * cache lines) */
     size_t cur = 0, made = 0;
-    for (size_t k; (k = next_end(K, w == 0)) < K->count;) {
+    for (size_t k; (k = cvt_pieces_next_end(&K->P, w == 0)) < K->P.count;) {
         size_t i0 = k * K->piece, i1 = piece_end(K, k, n);
         K->who[k] = (size_t)w, K->lo[k] = cur;
         st = cells_range(b, i0, i1, K->c->start, &cur, &made);
         K->hi[k] = cur;
         if (st != CVT_OK) {
-            fail(K, w, st);
+            cvt_pieces_fail(&K->P, st);
             return;
         }
     }
@@ -2739,7 +2681,7 @@ static void job_join(void *arg, int w)
     crew *K = arg;
     cvt_cells *c = K->c;
     const size_t n = K->W[0].dt->n_points;
-    for (size_t k; (k = next_piece(K)) < K->count;) {
+    for (size_t k; (k = cvt_pieces_next(&K->P)) < K->P.count;) {
         if (K->who[k] == 0) continue; /* made in place */
         const cvt_cells *from = &c->work[K->who[k]];
         const size_t lo = K->lo[k], m = K->hi[k] - lo, off = K->off[k];
@@ -2772,7 +2714,7 @@ static cvt_status build_threaded(builder *B, crew *K, int join)
         K->W[w].fdiff = (int32_t *)(void *)own->tstart, K->W[w].gdiff = K->W[w].fdiff + nbt;
     }
     const size_t blocks = (nt + CERT_BLOCK - 1) / CERT_BLOCK;
-    CVT_TRY(run_phase(K, blocks, job_certify));
+    CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, blocks, job_certify, K));
     B->nfail = K->W[0].nfail;
     for (int w = 1; w < K->threads; w++) {
         const int32_t *f = K->W[w].fdiff, *g = K->W[w].gdiff;
@@ -2781,11 +2723,11 @@ static cvt_status build_threaded(builder *B, crew *K, int join)
         B->nfail += K->W[w].nfail;
     }
     if (certify_gives_up(B)) {
-        CVT_TRY(run_phase(K, blocks, job_scan));
+        CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, blocks, job_scan, K));
     } else {
         if (B->nfail) certify_tables(B);
         for (int w = 0; w < K->threads; w++) K->W[w].nfail = B->nfail;
-        CVT_TRY(run_phase(K, blocks, job_states));
+        CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, blocks, job_states, K));
     }
     /* the cells, piece by piece; thread 0 too into arrays of its own, its
      * marks B's (cleared by build_grid), the others' made when a flood
@@ -2798,20 +2740,19 @@ static cvt_status build_threaded(builder *B, crew *K, int join)
         K->W[w].marks_ready = 0;
         if (w) K->W[w].vmark = K->W[w].tmark = NULL;
     }
-    atomic_store(&K->ends, (uint64_t)pieces);
-    CVT_TRY(run_phase(K, pieces, job_cells));
+    CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_cells, K));
     c->n_clipped = 0;
     for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w];
     size_t total = 0;
     for (size_t k = 0; k < pieces; k++) K->off[k] = total, total += K->hi[k] - K->lo[k];
-    K->count = pieces;
+    K->P.count = pieces;
     if (!join) return CVT_OK;
     /* thread 0's pieces, from the front, are in place already */
     size_t front = 0;
     while (front < pieces && K->who[front] == 0) front++;
     const size_t kept = front < pieces ? K->off[front] : total;
     CVT_TRY(cvt_cells_reserve_vertices(c, kept, total - kept + 8));
-    CVT_TRY(run_phase(K, pieces, job_join));
+    CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_join, K));
     c->start[n] = (cvt_idx)total;
     return CVT_OK;
 }
@@ -2913,7 +2854,7 @@ static void job_renumber(void *arg, int w)
 {
     (void)w;
     const renumber_job *J = arg;
-    for (size_t k; (k = next_piece(J->K)) < J->K->count;) {
+    for (size_t k; (k = cvt_pieces_next(&J->K->P)) < J->K->P.count;) {
         size_t lo = k * RENUMBER_PIECE, hi = lo + RENUMBER_PIECE < J->total ? lo + RENUMBER_PIECE : J->total;
         J->loop(J->R, lo, hi);
     }
@@ -2927,9 +2868,9 @@ static void renumber_loop(crew *K, const renumbering *R,
         return;
     }
     renumber_job J = {K, R, loop, total};
-    K->count = (total + RENUMBER_PIECE - 1) / RENUMBER_PIECE;
-    atomic_store(&K->next, 0);
-    cvt_pool_run(K->c->pool, job_renumber, &J);
+    /* nothing fails in these loops */
+    (void)cvt_pool_run_pieces(K->c->pool, &K->P, (total + RENUMBER_PIECE - 1) / RENUMBER_PIECE,
+                              job_renumber, &J);
 }
 
 /* dt renumbered in its insertion order (each round follows a Hilbert
@@ -2982,7 +2923,7 @@ static void job_lengths(void *arg, int w)
     crew *K = arg;
     cvt_cells *c = K->c;
     const size_t n = K->W[0].dt->n_points;
-    for (size_t k; (k = next_piece(K)) < K->count;) {
+    for (size_t k; (k = cvt_pieces_next(&K->P)) < K->P.count;) {
         size_t i1 = piece_end(K, k, n);
         for (size_t i = k * K->piece; i < i1; i++) {
             if (i + 32 < i1) __builtin_prefetch(K->row + K->inv[i + 32]);
@@ -2997,7 +2938,7 @@ static void job_gather(void *arg, int w)
     crew *K = arg;
     cvt_cells *c = K->c;
     const size_t n = K->W[0].dt->n_points;
-    for (size_t k; (k = next_piece(K)) < K->count;) {
+    for (size_t k; (k = cvt_pieces_next(&K->P)) < K->P.count;) {
         size_t i1 = piece_end(K, k, n);
         for (size_t i = k * K->piece; i < i1; i++) {
             if (i + 32 < i1) __builtin_prefetch(K->row + K->inv[i + 32]);
@@ -3051,8 +2992,8 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
     if (K) {
         /* on threads, from the pieces straight into the output */
         K->row = row, K->inv = inv;
-        const size_t pieces = K->count;
-        CVT_TRY(run_phase(K, pieces, job_lengths));
+        const size_t pieces = K->P.count;
+        CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_lengths, K));
         size_t pos = 0;
         for (size_t i = 0; i < n; i++) {
             size_t m = c->start[i];
@@ -3060,7 +3001,7 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
         }
         c->start[n] = (cvt_idx)pos;
         CVT_TRY(cvt_cells_reserve_vertices(c, 0, pos + 8));
-        return run_phase(K, pieces, job_gather);
+        return cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_gather, K);
     }
     size_t cur = row[n];
     if (cur + 8 > c->cap_s / 2) {

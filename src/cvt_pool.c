@@ -5,6 +5,7 @@
 #include "cvt_pool.h"
 
 #include <pthread.h>
+#include <string.h>
 #include <unistd.h>
 
 struct cvt_pool {
@@ -134,4 +135,49 @@ void cvt_pool_run(cvt_pool *p, cvt_pool_fn fn, void *arg)
     pthread_mutex_lock(&p->mu);
     while (p->pending > 0) pthread_cond_wait(&p->done, &p->mu);
     pthread_mutex_unlock(&p->mu);
+}
+
+size_t cvt_pieces_next(cvt_pieces *P)
+{
+    if (atomic_load_explicit(&P->failed, memory_order_relaxed)) return P->count;
+    size_t k = atomic_fetch_add_explicit(&P->next, 1, memory_order_relaxed);
+    return k < P->count ? k : P->count;
+}
+
+size_t cvt_pieces_next_end(cvt_pieces *P, int front)
+{
+    if (atomic_load_explicit(&P->failed, memory_order_relaxed)) return P->count;
+    uint64_t v = atomic_load_explicit(&P->ends, memory_order_relaxed);
+    for (;;) {
+        uint64_t f = v >> 32, b = v & 0xffffffffu;
+        if (f >= b) return P->count;
+        uint64_t nv = front ? ((f + 1) << 32) | b : (f << 32) | (b - 1);
+        if (atomic_compare_exchange_weak_explicit(&P->ends, &v, nv, memory_order_relaxed,
+                                                  memory_order_relaxed))
+            return (size_t)(front ? f : b - 1);
+    }
+}
+
+void cvt_pieces_fail(cvt_pieces *P, cvt_status st)
+{
+    if (atomic_exchange(&P->failed, 1)) return;
+    P->st = st;
+    if (st == CVT_ERR_INTERNAL) {
+        const char *m = cvt_last_internal_error();
+        size_t l = strlen(m);
+        l = l < sizeof P->why - 1 ? l : sizeof P->why - 1;
+        memcpy(P->why, m, l), P->why[l] = 0;
+    }
+}
+
+cvt_status cvt_pool_run_pieces(cvt_pool *p, cvt_pieces *P, size_t count, cvt_pool_fn fn,
+                               void *arg)
+{
+    P->count = count, P->st = CVT_OK, P->why[0] = 0;
+    atomic_store(&P->next, 0);
+    atomic_store(&P->ends, (uint64_t)count);
+    atomic_store(&P->failed, 0);
+    cvt_pool_run(p, fn, arg);
+    if (!atomic_load(&P->failed)) return CVT_OK;
+    return P->st == CVT_ERR_INTERNAL ? cvt_internal_error_text(P->why) : P->st;
 }

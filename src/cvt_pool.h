@@ -17,6 +17,8 @@
 
 #include "cvt_base.h"
 
+#include <stdatomic.h>
+
 typedef struct cvt_pool cvt_pool;
 typedef void (*cvt_pool_fn)(void *arg, int worker);
 
@@ -35,5 +37,31 @@ int cvt_pool_threads(const cvt_pool *p);
 
 /* Calls fn(arg, w) on every thread of the pool at once and waits for all. */
 void cvt_pool_run(cvt_pool *p, cvt_pool_fn fn, void *arg);
+
+/* A phase's pieces 0 .. count - 1, handed out to the threads in turn:
+ * from the front by cvt_pieces_next, or from both ends by
+ * cvt_pieces_next_end (the caller's thread taking the front, the others
+ * the back); both answer count when none is left or a thread has failed
+ * (cvt_pieces_fail: the first failure is kept, with an internal error's
+ * place).  The counters each have a cache line of their own. */
+typedef struct cvt_pieces {
+    size_t count;
+    cvt_status st;   /* the first failure */
+    char why[256];   /* its place, when it is CVT_ERR_INTERNAL */
+    _Alignas(64) atomic_size_t next;
+    _Alignas(64) _Atomic uint64_t ends; /* the next front piece, high half; the back end, low */
+    _Alignas(64) atomic_int failed;
+} cvt_pieces;
+
+size_t cvt_pieces_next(cvt_pieces *P);
+size_t cvt_pieces_next_end(cvt_pieces *P, int front);
+void cvt_pieces_fail(cvt_pieces *P, cvt_status st);
+
+/* Runs a phase of count pieces (at most 2^32): fn(arg, w) on every thread
+ * of the pool, P reset first (a failure of an earlier phase included);
+ * the first failure's status, an internal error's place carried to the
+ * calling thread (cvt_internal_error_text). */
+cvt_status cvt_pool_run_pieces(cvt_pool *p, cvt_pieces *P, size_t count, cvt_pool_fn fn,
+                               void *arg);
 
 #endif
