@@ -639,14 +639,6 @@ static void circumcentres(const cvt_dt *dt, cvt_cells *c, size_t nd, double tol,
  * edges, the threads' scratch sized, sums over the pieces. */
 enum { MIN_THREADED = 2048, CC_SHIFT = 13, CC_BLOCK = 1 << CC_SHIFT, WALK_PIECES = 64 };
 
-/* log2 of the generators a piece: 64 pieces or more, of 256 to 4096. */
-static int piece_shift(size_t n)
-{
-    int k = 8;
-    while (k < 12 && ((size_t)64 << k) < n) k++;
-    return k;
-}
-
 typedef struct crew {
     cvt_cells *c;
     const cvt_dt *dt;
@@ -976,7 +968,7 @@ static cvt_status build_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c
         crew K;
         memset(&K, 0, sizeof K);
         K.c = c, K.dt = dt, K.dom = dom, K.tol = tol, K.nd = nd;
-        K.threads = c->threads, K.shift = piece_shift(n), K.piece = (size_t)1 << K.shift;
+        K.threads = c->threads, K.shift = cvt_pieces_shift(n), K.piece = (size_t)1 << K.shift;
         return build_threaded(&K);
     }
     if (!coherent(dt->xy, n)) return fill_scattered(dt, dom, c, tol, nd);

@@ -2567,22 +2567,14 @@ static void states_serial(builder *B)
 }
 
 /* The threaded build (cvt_cells_set_threads).  Every phase that is made
- * piece by piece hands its pieces out in turn (an atomic counter), and
- * each piece's result depends on the piece alone: the certificate's
- * blocks (its marks are added up, which is exact), the triangle states,
- * the cells (piece_shift says how many generators a piece, written by whichever thread took
- * it into its own arrays) and their copy into place.  So the cells are
- * the same, bit for bit, on any number of threads. */
+ * piece by piece hands its pieces out in turn (cvt_pieces), and each
+ * piece's result depends on the piece alone: the certificate's blocks
+ * (its marks are added up, which is exact), the triangle states, the
+ * renumbering's loops, the cells (cvt_pieces_shift sizes their pieces;
+ * each is written by whichever thread took it into its own arrays) and
+ * their join or gather.  So the cells are the same, bit for bit, on any
+ * number of threads. */
 enum { MIN_THREADED = 2048 };
-
-/* log2 of the generators a piece of the cells: 64 pieces or more, of 256
- * to 4096 (only the number of cells decides). */
-static int piece_shift(size_t n)
-{
-    int k = 8;
-    while (k < 12 && ((size_t)64 << k) < n) k++;
-    return k;
-}
 
 typedef struct crew {
     cvt_cells *c;
@@ -2590,7 +2582,7 @@ typedef struct crew {
     builder *W;              /* one builder a thread (W[0]: the caller's) */
     int threads;
     size_t piece;            /* generators a piece of the cells, 2^shift */
-    int shift;               /* (piece_shift) */
+    int shift;               /* (cvt_pieces_shift) */
     /* the current phase's pieces; the cells' from both ends: thread 0
      * takes them from the front (into the output itself, when joined),
      * the others from the back */
@@ -2969,7 +2961,7 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
             CVT_TRY(cvt_grow(c->alloc, (void **)&c->crew_mem, &c->cap_crew_mem, need, 1));
         builder *W = (builder *)(void *)(((uintptr_t)c->crew_mem + 63) & ~(uintptr_t)63);
         memset(&crew0, 0, sizeof crew0);
-        crew0.c = c, crew0.W = W, crew0.threads = c->threads, crew0.shift = piece_shift(n);
+        crew0.c = c, crew0.W = W, crew0.threads = c->threads, crew0.shift = cvt_pieces_shift(n);
         crew0.piece = (size_t)1 << crew0.shift;
         K = &crew0;
     }

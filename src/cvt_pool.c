@@ -137,6 +137,13 @@ void cvt_pool_run(cvt_pool *p, cvt_pool_fn fn, void *arg)
     pthread_mutex_unlock(&p->mu);
 }
 
+int cvt_pieces_shift(size_t n)
+{
+    int k = 8;
+    while (k < 12 && ((size_t)64 << k) < n) k++;
+    return k;
+}
+
 size_t cvt_pieces_next(cvt_pieces *P)
 {
     if (atomic_load_explicit(&P->failed, memory_order_relaxed)) return P->count;

@@ -53,6 +53,10 @@ typedef struct cvt_pieces {
     _Alignas(64) atomic_int failed;
 } cvt_pieces;
 
+/* log2 of the size of the pieces n items are cut into: 64 pieces or
+ * more, of 2^8 to 2^12 items (only n decides, never the threads). */
+int cvt_pieces_shift(size_t n);
+
 size_t cvt_pieces_next(cvt_pieces *P);
 size_t cvt_pieces_next_end(cvt_pieces *P, int front);
 void cvt_pieces_fail(cvt_pieces *P, cvt_status st);

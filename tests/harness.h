@@ -10,7 +10,9 @@
 #define CVT_TEST_HARNESS_H
 
 #include <math.h>
+#include <stdatomic.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static int h_failed_checks, h_skipped_now;
@@ -94,6 +96,46 @@ static inline int harness_summary(const char *name)
     printf("%s: %d passed, %d failed, %d skipped\n", name, h_pass, h_fail,
            h_skip);
     return h_fail ? 1 : 0;
+}
+
+/* An allocator (for cvt_allocator: h_fail_alloc, h_fail_realloc,
+ * h_fail_free, and an h_failing as its context) that fails its fail_at-th
+ * call (counting from 0) and counts the blocks it has handed out and not
+ * had back; safe on several threads.  Set it up with h_failing_init. */
+typedef struct h_failing {
+    atomic_long calls, live;
+    long fail_at;
+} h_failing;
+
+static inline void h_failing_init(h_failing *f, long fail_at)
+{
+    atomic_init(&f->calls, 0), atomic_init(&f->live, 0), f->fail_at = fail_at;
+}
+
+static void *h_fail_alloc(void *ctx, size_t size)
+{
+    h_failing *f = ctx;
+    if (atomic_fetch_add(&f->calls, 1) == f->fail_at) return NULL;
+    void *p = malloc(size);
+    if (p) atomic_fetch_add(&f->live, 1);
+    return p;
+}
+
+static void *h_fail_realloc(void *ctx, void *p, size_t old, size_t size)
+{
+    (void)old;
+    h_failing *f = ctx;
+    if (atomic_fetch_add(&f->calls, 1) == f->fail_at) return NULL;
+    void *q = realloc(p, size);
+    if (q && !p) atomic_fetch_add(&f->live, 1);
+    return q;
+}
+
+static void h_fail_free(void *ctx, void *p)
+{
+    h_failing *f = ctx;
+    if (p) atomic_fetch_sub(&f->live, 1);
+    free(p);
 }
 
 #endif

@@ -1240,39 +1240,6 @@ static void test_cells_threads(void)
     free(xy);
 }
 
-/* An allocator, safe on several threads, that fails its k-th call and
- * counts the blocks it has handed out and not had back. */
-typedef struct failing {
-    atomic_long calls, live;
-    long fail_at;
-} failing;
-
-static void *f_alloc(void *ctx, size_t size)
-{
-    failing *f = ctx;
-    if (atomic_fetch_add(&f->calls, 1) == f->fail_at) return NULL;
-    void *p = malloc(size);
-    if (p) atomic_fetch_add(&f->live, 1);
-    return p;
-}
-
-static void *f_realloc(void *ctx, void *p, size_t old, size_t size)
-{
-    (void)old;
-    failing *f = ctx;
-    if (atomic_fetch_add(&f->calls, 1) == f->fail_at) return NULL;
-    void *q = realloc(p, size);
-    if (q && !p) atomic_fetch_add(&f->live, 1);
-    return q;
-}
-
-static void f_free(void *ctx, void *p)
-{
-    failing *f = ctx;
-    if (p) atomic_fetch_sub(&f->live, 1);
-    free(p);
-}
-
 /* Out of memory on threads: the k-th allocation of setting the threads up
  * and of two builds fails, for every k until none does; each call then
  * answers CVT_ERR_NOMEM or succeeds with the serial cells, and nothing is
@@ -1296,9 +1263,9 @@ static void test_cells_threads_nomem(void)
     int done = 0, bad = 0;
     long k;
     for (k = 0; k < 400 && !done; k++) {
-        failing f;
-        atomic_init(&f.calls, 0), atomic_init(&f.live, 0), f.fail_at = k;
-        cvt_allocator a = {f_alloc, f_realloc, f_free, &f};
+        h_failing f;
+        h_failing_init(&f, k);
+        cvt_allocator a = {h_fail_alloc, h_fail_realloc, h_fail_free, &f};
         cvt_cells c;
         cvt_cells_init(&c, &a);
         cvt_status s = cvt_cells_set_threads(&c, 3);
