@@ -903,8 +903,9 @@ enum { GRID_MAX_SCAN = 96, GRID_CROWDED = 8 };
 
 /* Lays the grid and the marks out in c->cc: 2n doubles of coordinates,
  * then 32-bit words: bucket starts, ids, cell sizes (*count), vertex and
- * triangle marks. */
-static cvt_status build_grid(builder *B, uint32_t **count)
+ * triangle marks.  The grid is filled here when fill is set (else by
+ * grid_threaded, the same numbers). */
+static cvt_status build_grid(builder *B, uint32_t **count, int fill)
 {
     const cvt_dt *dt = B->dt;
     const cvt_domain *dom = B->dom;
@@ -944,6 +945,8 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     B->tc = c->cc + 2 * n + (words + 1) / 2;
     B->tstate = (unsigned char *)(void *)(B->tc + 2 * nt);
     memset(B->tstate, 0, nt);
+    gr->start = st, gr->id = id, gr->xy = pts;
+    if (!fill) return CVT_OK;
     memset(st, 0, (nbk + 1) * sizeof *st);
     const double *xy = dt->xy;
     /* the bucket of each point is kept in id[] until the placement */
@@ -971,7 +974,6 @@ static cvt_status build_grid(builder *B, uint32_t **count)
     }
     for (size_t b = nbk; b > 0; b--) st[b] = st[b - 1];
     st[0] = 0;
-    gr->start = st, gr->id = id, gr->xy = pts;
     return CVT_OK;
 }
 
@@ -2476,7 +2478,8 @@ static int numbered_along_curve(const double *xy, size_t n)
 /* The cells of dt's generators in their own order, which is taken to be
  * local (neighbours near in memory), each cell written where it belongs. */
 /* The builder of dt's cells in dom: constants, the grid and the marks. */
-static cvt_status builder_init(builder *B, const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c)
+static cvt_status builder_init(builder *B, const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c,
+                               int fill)
 {
     double w = dom->xmax - dom->xmin, h = dom->ymax - dom->ymin;
     memset(B, 0, sizeof *B);
@@ -2488,7 +2491,7 @@ static cvt_status builder_init(builder *B, const cvt_dt *dt, const cvt_domain *d
                       (dom->y[q] == dom->ymin || dom->y[q] == dom->ymax);
     }
     uint32_t *count;
-    CVT_TRY(build_grid(B, &count));
+    CVT_TRY(build_grid(B, &count, fill));
     /* tol is 64 DBL_EPSILON times the domain's larger side */
     B->rmax = 4.0 * (B->tol / (64.0 * DBL_EPSILON));
     B->gorg = (v4d){B->gr.x0, B->gr.x0, B->gr.y0, B->gr.y0};
@@ -2504,7 +2507,7 @@ cvt_status cvt_cells_linf_certified(const cvt_dt *dt, const cvt_domain *dom, cvt
                                     unsigned char *good)
 {
     builder B;
-    CVT_TRY(builder_init(&B, dt, dom, c));
+    CVT_TRY(builder_init(&B, dt, dom, c, 1));
     memset(good, 0, dt->n_tri);
     B.cert_out = good;
     if (!certify(&B)) memset(good, 0, dt->n_tri);
@@ -2591,6 +2594,10 @@ typedef struct crew {
      * arrays, going to off[k] of the output */
     size_t *who, *lo, *hi, *off;
     size_t made[CVT_POOL_MAX];
+    /* grid_threaded: each thread's bucket counts, then cursors; the bucket
+     * of each generator; the sums over each thread's range of buckets */
+    uint32_t *cnt[CVT_POOL_MAX], *bk;
+    size_t gsum[CVT_POOL_MAX];
     /* the gather (generators numbered at random) */
     const cvt_idx *row, *inv;
 } crew;
@@ -2684,6 +2691,102 @@ static void job_join(void *arg, int w)
     }
 }
 
+/* The grid of build_grid filled on the crew's threads, the same numbers:
+ * each thread counts its own range of generators into counts of its own;
+ * the bucket starts and each thread's cursors come from those, by ranges
+ * of buckets (a thread's points go after those of the threads before it in
+ * each bucket, so a bucket lists its points in generator order, as in
+ * build_grid); then each thread places its range. */
+static inline size_t part_of(size_t n, int w, int k) { return (size_t)w * n / (size_t)k; }
+
+static void job_grid_count(void *arg, int w)
+{
+    crew *K = arg;
+    const builder *B = K->B;
+    const grid *gr = &B->gr;
+    const cvt_dt *dt = B->dt;
+    const size_t n = dt->n_points, nbk = gr->nx * gr->ny;
+    uint32_t *cnt = K->cnt[w];
+    memset(cnt, 0, nbk * sizeof *cnt);
+    for (size_t i = part_of(n, w, K->threads), i1 = part_of(n, w + 1, K->threads); i < i1; i++) {
+        if (dt->dup_of[i] != i) continue;
+        size_t bx = bucket_x(gr, dt->xy[2 * i]), by = bucket_y(gr, dt->xy[2 * i + 1]);
+        size_t b = by * gr->nx + bx;
+        K->bk[i] = (uint32_t)b;
+        B->vcell[i] = (uint32_t)((by >> CERT_SHIFT) * B->cnx + (bx >> CERT_SHIFT));
+        cnt[b]++;
+    }
+}
+
+static void job_grid_sum(void *arg, int w)
+{
+    crew *K = arg;
+    const size_t nbk = K->B->gr.nx * K->B->gr.ny;
+    size_t sum = 0;
+    for (size_t b = part_of(nbk, w, K->threads), b1 = part_of(nbk, w + 1, K->threads); b < b1; b++)
+        for (int v = 0; v < K->threads; v++) sum += K->cnt[v][b];
+    K->gsum[w] = sum;
+}
+
+static void job_grid_cursors(void *arg, int w)
+{
+    crew *K = arg;
+    cvt_idx *st = (cvt_idx *)K->B->gr.start; /* the grid's own, in c->cc */
+    const size_t nbk = K->B->gr.nx * K->B->gr.ny;
+    size_t run = K->gsum[w];
+    for (size_t b = part_of(nbk, w, K->threads), b1 = part_of(nbk, w + 1, K->threads); b < b1; b++) {
+        st[b] = (cvt_idx)run;
+        for (int v = 0; v < K->threads; v++) {
+            uint32_t m = K->cnt[v][b];
+            K->cnt[v][b] = (uint32_t)run, run += m;
+        }
+    }
+}
+
+static void job_grid_place(void *arg, int w)
+{
+    crew *K = arg;
+    const builder *B = K->B;
+    const grid *gr = &B->gr;
+    const cvt_dt *dt = B->dt;
+    const size_t n = dt->n_points;
+    uint32_t *cur = K->cnt[w];
+    double *pts = (double *)gr->xy; /* the grid's own arrays, in c->cc */
+    cvt_idx *id = (cvt_idx *)gr->id;
+    for (size_t i = part_of(n, w, K->threads), i1 = part_of(n, w + 1, K->threads); i < i1; i++) {
+        if (dt->dup_of[i] != i) continue;
+        size_t q = cur[K->bk[i]]++;
+        pts[2 * q] = dt->xy[2 * i], pts[2 * q + 1] = dt->xy[2 * i + 1];
+        id[q] = (cvt_idx)i;
+    }
+}
+
+static cvt_status grid_threaded(builder *B, crew *K)
+{
+    cvt_cells *c = B->c;
+    const size_t n = B->dt->n_points, nbk = B->gr.nx * B->gr.ny;
+    for (int w = 0; w < K->threads; w++) {
+        cvt_cells *own = &c->work[w];
+        if (nbk > own->cap_ts)
+            CVT_TRY(cvt_grow(own->alloc, (void **)&own->tstart, &own->cap_ts, nbk, sizeof(cvt_idx)));
+        K->cnt[w] = own->tstart;
+    }
+    /* the bucket numbers go where build_grid keeps them (count[], the n
+     * words after the ids) */
+    K->B = B, K->bk = (uint32_t *)B->gr.id + n;
+    cvt_pool_run(c->pool, job_grid_count, K);
+    cvt_pool_run(c->pool, job_grid_sum, K);
+    size_t run = 0;
+    for (int w = 0; w < K->threads; w++) {
+        size_t m = K->gsum[w];
+        K->gsum[w] = run, run += m;
+    }
+    ((cvt_idx *)B->gr.start)[nbk] = (cvt_idx)run;
+    cvt_pool_run(c->pool, job_grid_cursors, K);
+    cvt_pool_run(c->pool, job_grid_place, K);
+    return CVT_OK;
+}
+
 /* The cells of B's triangulation on c's threads, every triangle's state
  * first; left in the threads' arrays (the pieces of K) when join is 0,
  * else joined in c's own, in generator order. */
@@ -2758,8 +2861,11 @@ static cvt_status build_in_order(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
 {
     size_t n = dt->n_points;
     builder B;
-    CVT_TRY(builder_init(&B, dt, dom, c));
-    if (K) return build_threaded(&B, K, join);
+    CVT_TRY(builder_init(&B, dt, dom, c, K == NULL));
+    if (K) {
+        CVT_TRY(grid_threaded(&B, K));
+        return build_threaded(&B, K, join);
+    }
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, 16 * n + 64));
     states_serial(&B);
     size_t cur = 0, made = 0;
