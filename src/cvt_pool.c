@@ -140,7 +140,7 @@ void cvt_pool_run(cvt_pool *p, cvt_pool_fn fn, void *arg)
 int cvt_pieces_shift(size_t n)
 {
     int k = 8;
-    while (k < 12 && ((size_t)64 << k) < n) k++;
+    while (k < 12 && ((size_t)256 << k) < n) k++;
     return k;
 }
 

@@ -53,7 +53,7 @@ typedef struct cvt_pieces {
     _Alignas(64) atomic_int failed;
 } cvt_pieces;
 
-/* log2 of the size of the pieces n items are cut into: 64 pieces or
+/* log2 of the size of the pieces n items are cut into: 256 pieces or
  * more, of 2^8 to 2^12 items (only n decides, never the threads). */
 int cvt_pieces_shift(size_t n);
 
