@@ -55,6 +55,8 @@
  * made in that numbering and moved into generator order at the end;
  * generators that are numbered along a curve already (the Lloyd engine's)
  * are walked in their own order and their cells written in place.
+ * On threads (cvt_cells_set_threads) every phase is cut into fixed pieces
+ * shared out among them, with the same cells bit for bit (build_threaded).
  *
  * Each vertex is classified once per line with a tolerance scaled to the
  * domain (tol, times |n| for a line of normal n); values within it are
