@@ -115,6 +115,56 @@ cvt_status cvt_cells_reserve_scratch(cvt_cells *c, size_t m)
     return CVT_OK;
 }
 
+/* *p (capacity *cap items of elem bytes) grown to exactly need items when
+ * it holds fewer (cvt_grow's geometric steps would let the threads'
+ * capacities leapfrog each other in cvt_cells_even_scratch). */
+static cvt_status grow_exact(const cvt_allocator *a, void **p, size_t *cap, size_t need,
+                             size_t elem)
+{
+    if (need <= *cap && *p) return CVT_OK;
+    if (need > SIZE_MAX / elem) return CVT_ERR_NOMEM;
+    void *q = a ? (a->realloc ? a->realloc(a->ctx, *p, *cap * elem, need * elem) : NULL)
+                : realloc(*p, need * elem);
+    if (!q) return CVT_ERR_NOMEM;
+    *p = q, *cap = need;
+    return CVT_OK;
+}
+
+cvt_status cvt_cells_thread_room(const cvt_cells *c, cvt_cells *own, size_t all)
+{
+    size_t need = all > c->cap_v ? all : c->cap_v;
+    if (own->cap_v >= need) return CVT_OK;
+    size_t c1 = own->cap_v, c2 = own->cap_v;
+    CVT_TRY(grow_exact(own->alloc, (void **)&own->vx, &c1, need, sizeof(double)));
+    CVT_TRY(grow_exact(own->alloc, (void **)&own->vy, &c2, need, sizeof(double)));
+    own->cap_v = c1 < c2 ? c1 : c2;
+    return CVT_OK;
+}
+
+cvt_status cvt_cells_even_scratch(cvt_cells *c)
+{
+    /* the threads' scratch sets and c's own (the first thread's, when it
+     * writes the output itself) */
+    size_t s = c->cap_s, f = c->cap_fan, in = c->cap_in;
+    for (int w = 0; w < c->threads; w++) {
+        const cvt_cells *o = &c->work[w];
+        s = o->cap_s > s ? o->cap_s : s, f = o->cap_fan > f ? o->cap_fan : f;
+        in = o->cap_in > in ? o->cap_in : in;
+    }
+    for (int w = -1; w < c->threads; w++) {
+        cvt_cells *o = w < 0 ? c : &c->work[w];
+        if (o->cap_s < s) {
+            size_t c1 = o->cap_s, c2 = o->cap_s;
+            CVT_TRY(grow_exact(o->alloc, (void **)&o->sx, &c1, s, sizeof(double)));
+            CVT_TRY(grow_exact(o->alloc, (void **)&o->sy, &c2, s, sizeof(double)));
+            o->cap_s = c1 < c2 ? c1 : c2;
+        }
+        if (o->cap_fan < f) CVT_TRY(grow_exact(o->alloc, (void **)&o->fan, &o->cap_fan, f, sizeof(cvt_idx)));
+        if (o->cap_in < in) CVT_TRY(grow_exact(o->alloc, (void **)&o->cc_in, &o->cap_in, in, 1));
+    }
+    return CVT_OK;
+}
+
 /* Circumcentre of (a, b, c), computed relative to a. */
 static void circumcentre(const double *a, const double *b, const double *c,
                          double *ox, double *oy)
@@ -736,7 +786,7 @@ static void job_cells(void *arg, int w)
     crew *K = arg;
     cvt_cells *c = K->c, *own = w ? &c->work[w] : c;
     const size_t n = K->dt->n_points;
-    cvt_status st = cvt_cells_reserve_vertices(own, 0, 6 * (n / (size_t)K->threads) + 64);
+    cvt_status st = CVT_OK; /* own's room was made first (cvt_cells_thread_room) */
     /* counters in this thread's own variables (the crew's share lines) */
     size_t cur = 0, made = 0;
     for (size_t k; st == CVT_OK && (k = cvt_pieces_next_end(&K->P, w == 0)) < K->P.count;) {
@@ -922,6 +972,7 @@ static cvt_status build_threaded(crew *K)
             if (cw > own->cap_ts)
                 CVT_TRY(cvt_grow(own->alloc, (void **)&own->tstart, &own->cap_ts, cw, sizeof(cvt_idx)));
         }
+        for (int w = 0; w < K->threads; w++) CVT_TRY(cvt_cells_thread_room(c, &c->work[w], 6 * n + 64));
         CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, blocks, job_count, K));
         CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_merge, K));
         for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w];
@@ -937,10 +988,13 @@ static cvt_status build_threaded(crew *K)
         size_t shorts = 0;
         for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w], shorts += K->shorts[w];
         if (shorts) close_rows(c, n);
-        return CVT_OK;
+        return cvt_cells_even_scratch(c);
     }
     CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, blocks, job_cc, K));
+    for (int w = 0; w < K->threads; w++)
+        CVT_TRY(cvt_cells_thread_room(c, w ? &c->work[w] : c, 6 * n + 64));
     CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_cells, K));
+    CVT_TRY(cvt_cells_even_scratch(c));
     for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w];
     size_t total = 0;
     for (size_t k = 0; k < pieces; k++) K->off[k] = total, total += K->hi[k] - K->lo[k];

@@ -92,4 +92,16 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom,
 cvt_status cvt_cells_reserve_vertices(cvt_cells *c, size_t used, size_t extra);
 cvt_status cvt_cells_reserve_scratch(cvt_cells *c, size_t m);
 
+/* Internal, for the threaded builds (called in the calling thread).  Which
+ * thread takes which pieces changes from build to build, so nothing a
+ * thread sizes may depend on it, or its arrays could grow inside a Lloyd
+ * loop: cvt_cells_thread_room sizes thread arrays own (c->work[w], or c)
+ * for all of a build's vertices (at least all, and as many as c's output
+ * holds), and cvt_cells_even_scratch, after a build, grows every thread's
+ * scratch (polygons, fan, flags) to the largest any thread has, so the
+ * next build finds in every thread the room one of them needed: growth
+ * then follows what the cells need, as on one thread. */
+cvt_status cvt_cells_thread_room(const cvt_cells *c, cvt_cells *own, size_t all);
+cvt_status cvt_cells_even_scratch(cvt_cells *c);
+
 #endif

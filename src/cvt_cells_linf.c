@@ -1078,17 +1078,8 @@ static cvt_status flood(builder *B, cvt_idx i, uint32_t s, cvt_idx seed, size_t 
     const cvt_idx *tv = dt->tri_v, *ta = dt->tri_adj;
     const size_t nt = dt->n_tri;
     if (!B->marks_ready) {
-        /* the marks are cleared on the build's first flood (a thread past
-         * the first makes its own) */
-        size_t words = dt->n_points + 1 + nt;
-        if (!B->vmark) {
-            cvt_cells *own = B->c;
-            if ((words + 1) / 2 > own->cap_cc)
-                CVT_TRY(cvt_grow(own->alloc, (void **)&own->cc, &own->cap_cc, (words + 1) / 2,
-                                 sizeof(double)));
-            B->vmark = (uint32_t *)(void *)own->cc, B->tmark = B->vmark + dt->n_points + 1;
-        }
-        memset(B->vmark, 0, words * sizeof *B->vmark);
+        /* the marks are cleared on the build's first flood */
+        memset(B->vmark, 0, (dt->n_points + 1 + nt) * sizeof *B->vmark);
         B->marks_ready = 1;
     }
     B->vmark[i] = s;
@@ -2651,13 +2642,8 @@ static void job_cells(void *arg, int w)
 {
     crew *K = arg;
     builder *b = &K->W[w];
-    cvt_cells *own = b->c;
     const size_t n = b->dt->n_points;
-    cvt_status st = cvt_cells_reserve_vertices(own, 0, 16 * (n / (size_t)K->threads) + 64);
-    if (st != CVT_OK) {
-        cvt_pieces_fail(&K->P, st);
-        return;
-    }
+    cvt_status st; /* the room of b->c was made first (cvt_cells_thread_room) */
     /* counters in this thread's own variables (the crew's are on shared
      * cache lines) */
     size_t cur = 0, made = 0;
@@ -2832,12 +2818,21 @@ static cvt_status build_threaded(builder *B, crew *K, int join)
     const size_t pieces = (n + K->piece - 1) / K->piece;
     if (4 * pieces > c->cap_parts) CVT_TRY(CVT_GROW(c->alloc, c->parts, c->cap_parts, 4 * pieces));
     K->who = c->parts, K->lo = K->who + pieces, K->hi = K->lo + pieces, K->off = K->hi + pieces;
+    const size_t marks = n + 1 + nt;
     for (int w = 0; w < K->threads; w++) {
-        K->W[w].c = w || !join ? &c->work[w] : c;
+        cvt_cells *own = w || !join ? &c->work[w] : c;
+        K->W[w].c = own;
         K->W[w].marks_ready = 0;
-        if (w) K->W[w].vmark = K->W[w].tmark = NULL;
+        CVT_TRY(cvt_cells_thread_room(c, own, 16 * n + 64));
+        if (!w) continue;
+        /* a thread past the first has marks of its own (cleared when a
+         * flood first needs them), made here whether it floods or not */
+        if ((marks + 1) / 2 > own->cap_cc)
+            CVT_TRY(cvt_grow(own->alloc, (void **)&own->cc, &own->cap_cc, (marks + 1) / 2, sizeof(double)));
+        K->W[w].vmark = (uint32_t *)(void *)own->cc, K->W[w].tmark = K->W[w].vmark + n + 1;
     }
     CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_cells, K));
+    CVT_TRY(cvt_cells_even_scratch(c));
     c->n_clipped = 0;
     for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w];
     size_t total = 0;

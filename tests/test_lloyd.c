@@ -19,6 +19,8 @@
 #include "cvt_clip.h"
 #include "harness.h"
 
+#include <stdatomic.h>
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -226,29 +228,34 @@ static void test_density_follows_size(void)
     cvt_domain_free(&dom);
 }
 
-/* counting allocator */
-typedef struct { long calls; } counter;
-static void *c_alloc(void *ctx, size_t s) { ((counter *)ctx)->calls++; return malloc(s); }
+/* counting allocator (safe on the cells' threads) */
+typedef struct { atomic_long calls; } counter;
+static void *c_alloc(void *ctx, size_t s) { atomic_fetch_add(&((counter *)ctx)->calls, 1); return malloc(s); }
 static void *c_realloc(void *ctx, void *p, size_t o, size_t s)
 {
     (void)o;
-    ((counter *)ctx)->calls++;
+    atomic_fetch_add(&((counter *)ctx)->calls, 1);
     return realloc(p, s);
 }
 static void c_free(void *ctx, void *p) { (void)ctx; free(p); }
 
 static void test_no_allocation_in_loop(void)
 {
-    /* L2; L-inf; L-inf with its energy in every iteration */
-    for (int norm = 0; norm < 3; norm++) {
+    /* L2; L-inf; L-inf with its energy in every iteration; L2 and L-inf
+     * with the cells on 3 threads (which take the cells' pieces in an
+     * order that changes from one iteration to the next) */
+    for (int job = 0; job < 5; job++) {
+        int norm = job < 3 ? job : job - 3;
         cvt_domain dom;
         cvt_domain_init(&dom, NULL);
         CHECK_OK(cvt_domain_box(&dom, 0, 0, 1, 1));
-        counter cnt = {0};
+        counter cnt;
+        atomic_init(&cnt.calls, 0);
         cvt_allocator a = {c_alloc, c_realloc, c_free, &cnt};
         cvt_params p = cvt_params_default();
         p.norm = norm ? CVT_NORM_LINF : CVT_NORM_L2;
         p.energy_inf = norm == 2;
+        p.cell_threads = job < 3 ? 1 : 3;
         p.alloc = &a;
         cvt_density *rho;
         cvt_density_error de;
@@ -261,11 +268,12 @@ static void test_no_allocation_in_loop(void)
         cvt_iter_info it;
         CHECK_OK(cvt_lloyd_step(L, &it));
         CHECK_OK(cvt_lloyd_step(L, &it));
-        long after_first = cnt.calls;
+        long after_first = atomic_load(&cnt.calls);
         for (int k = 0; k < 20; k++) CHECK_OK(cvt_lloyd_step(L, &it));
-        CHECK_MSG(cnt.calls == after_first, "%s: %ld allocations in 20 iterations",
+        long more = atomic_load(&cnt.calls) - after_first;
+        CHECK_MSG(more == 0, "%s%s: %ld allocations in 20 iterations",
                   norm == 2 ? "Linf with its energy" : norm ? "Linf" : "L2",
-                  cnt.calls - after_first);
+                  job >= 3 ? ", cells on 3 threads" : "", more);
         cvt_lloyd_delete(L);
         cvt_density_delete(rho);
         free(xy);
