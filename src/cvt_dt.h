@@ -115,9 +115,12 @@ cvt_status cvt_dt_rebuild(cvt_dt *dt, const double *xy);
 
 /* Whole-structure check (CVT_CHECK_FULL level): symmetric adjacency,
  * counter-clockwise finite triangles, Euler's formula, a convex hull closed by
- * ghosts, and the empty-circle (L2) or empty-square (L-inf, where a square
- * exists) test across every interior edge, all with exact predicates.
- * Returns CVT_OK or CVT_ERR_INTERNAL with a description in why. */
+ * ghosts, and (L2) the empty-circle test across every interior edge, all with
+ * exact predicates.  In L-inf local tests prove nothing about the squares
+ * (ties break the local-to-global step), so none is made here; the tests
+ * search every square for points instead (test_cells_linf.c,
+ * test_dt_linf_stress.c).  Returns CVT_OK or CVT_ERR_INTERNAL with a
+ * description in why. */
 cvt_status cvt_dt_check(const cvt_dt *dt, char *why, size_t why_len);
 
 #endif

@@ -60,7 +60,8 @@ static const char *USAGE_TRIANGULATE =
     "written.  Duplicate points are merged into their first occurrence: they appear in\n"
     "no triangle, and the program says which input lines were merged into which.\n"
     "  --stats  counts, duplicates, predicate filter failures, time per phase\n"
-    "  --check  verify the triangulation with exact predicates (slow)\n";
+    "  --check  verify the triangulation with exact predicates (slow): its structure, and\n"
+    "           in L2 the empty circle across every edge\n";
 
 static const char *USAGE_VORONOI =
     "usage: cvt voronoi [--norm l2|linf] [--domain D] [--cell-threads N] [-o OUT] [--stats] IN\n"
