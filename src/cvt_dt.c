@@ -33,6 +33,7 @@
  */
 #include "cvt_dt.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -2974,5 +2975,72 @@ cvt_status cvt_dt_check(const cvt_dt *dt, char *why, size_t why_len)
             if (bad) FAIL("edge of triangle %zu opposite %u is not Delaunay", t, v[i]);
         }
     }
+    return CVT_OK;
+}
+
+cvt_status cvt_dt_check_squares(const cvt_dt *dt, size_t *holding, char *why, size_t why_len)
+{
+    *holding = 0;
+    if (why && why_len) why[0] = 0;
+    if (!dt->built) FAIL("not built");
+    if (dt->norm != CVT_NORM_LINF) return CVT_ERR_INPUT;
+    const size_t n = dt->n_points, nt = dt->n_tri, total = nt + dt->n_ghost;
+    const double *xy = dt->xy;
+    /* a grid of about one point a bucket over the points' box */
+    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+    for (size_t i = 0; i < n; i++) {
+        x0 = fmin(x0, xy[2 * i]), x1 = fmax(x1, xy[2 * i]);
+        y0 = fmin(y0, xy[2 * i + 1]), y1 = fmax(y1, xy[2 * i + 1]);
+    }
+    size_t side = (size_t)sqrt((double)n) + 1, nb = side * side;
+    const double ix = x1 > x0 ? (double)side / (x1 - x0) : 0, iy = y1 > y0 ? (double)side / (y1 - y0) : 0;
+    cvt_idx *start = cvt_alloc(dt->alloc, (nb + 1) * sizeof *start);
+    cvt_idx *ids = cvt_alloc(dt->alloc, (n ? n : 1) * sizeof *ids);
+    unsigned char *hull = cvt_alloc(dt->alloc, n + 1);
+    if (!start || !ids || !hull) {
+        cvt_free(dt->alloc, start), cvt_free(dt->alloc, ids), cvt_free(dt->alloc, hull);
+        return CVT_ERR_NOMEM;
+    }
+#define BX(x) ((size_t)fmin((double)(side - 1), fmax(0.0, ((x) - x0) * ix)))
+#define BY(y) ((size_t)fmin((double)(side - 1), fmax(0.0, ((y) - y0) * iy)))
+    memset(start, 0, (nb + 1) * sizeof *start);
+    for (size_t i = 0; i < n; i++)
+        if (dt->dup_of[i] == i) start[BY(xy[2 * i + 1]) * side + BX(xy[2 * i]) + 1]++;
+    for (size_t b = 0; b < nb; b++) start[b + 1] += start[b];
+    for (size_t i = 0; i < n; i++)
+        if (dt->dup_of[i] == i) ids[start[BY(xy[2 * i + 1]) * side + BX(xy[2 * i])]++] = (cvt_idx)i;
+    for (size_t b = nb; b > 0; b--) start[b] = start[b - 1];
+    start[0] = 0;
+    memset(hull, 0, n + 1);
+    for (size_t g = nt; g < total; g++) hull[dt->tri_v[3 * g]] = hull[dt->tri_v[3 * g + 1]] = 1;
+    for (size_t t = 0; t < nt; t++) {
+        const cvt_idx *v = dt->tri_v + 3 * t;
+        if (hull[v[0]] || hull[v[1]] || hull[v[2]]) continue;
+        const double *a = xy + 2 * (size_t)v[0], *b = xy + 2 * (size_t)v[1], *c = xy + 2 * (size_t)v[2];
+        double box[4];
+        int rounded;
+        if (!cvt_insquare_region(a, b, c, box, &rounded)) continue;
+        /* the search box a little larger than the region (some of its sides
+         * are rounded); the exact test decides */
+        const double m = 4 * DBL_EPSILON * (fabs(box[0]) + fabs(box[1]) + fabs(box[2]) + fabs(box[3]));
+        const double lx = box[0] - m, hx = box[1] + m, ly = box[2] - m, hy = box[3] + m;
+        int found = 0;
+        for (size_t by = BY(ly), by1 = BY(hy); by <= by1 && !found; by++)
+            for (size_t q = start[by * side + BX(lx)], q1 = start[by * side + BX(hx) + 1]; q < q1; q++) {
+                const cvt_idx i = ids[q];
+                const double *d = xy + 2 * (size_t)i;
+                if (!(d[0] > lx && d[0] < hx && d[1] > ly && d[1] < hy)) continue;
+                if (i == v[0] || i == v[1] || i == v[2] || cvt_insquare_strict(a, b, c, d) <= 0) continue;
+                if (!*holding && why && why_len)
+                    snprintf(why, why_len, "triangle %zu (%u %u %u): point %u lies inside its square",
+                             t, v[0], v[1], v[2], i);
+                found = 1;
+                break;
+            }
+        *holding += (size_t)found;
+    }
+#undef BX
+#undef BY
+    cvt_free(dt->alloc, start), cvt_free(dt->alloc, ids), cvt_free(dt->alloc, hull);
     return CVT_OK;
 }

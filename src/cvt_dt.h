@@ -117,10 +117,19 @@ cvt_status cvt_dt_rebuild(cvt_dt *dt, const double *xy);
  * counter-clockwise finite triangles, Euler's formula, a convex hull closed by
  * ghosts, and (L2) the empty-circle test across every interior edge, all with
  * exact predicates.  In L-inf local tests prove nothing about the squares
- * (ties break the local-to-global step), so none is made here; the tests
- * search every square for points instead (test_cells_linf.c,
- * test_dt_linf_stress.c).  Returns CVT_OK or CVT_ERR_INTERNAL with a
- * description in why. */
+ * (ties break the local-to-global step), so none is made here:
+ * cvt_dt_check_squares searches every square instead.  Returns CVT_OK or
+ * CVT_ERR_INTERNAL with a description in why. */
 cvt_status cvt_dt_check(const cvt_dt *dt, char *why, size_t why_len);
+
+/* L-inf: the global empty-square check (slow; `cvt triangulate --check`).
+ * Every finite triangle with a circumsquare (unique, or sliding: the
+ * rectangle common to its squares, cvt_insquare_region), none of whose
+ * vertices is on the hull (such triangles may fill pockets the L-inf
+ * Delaunay graph leaves there), is searched, over a grid of the points, for
+ * a point strictly inside that region (cvt_insquare_strict, exact).
+ * *holding: the triangles that hold one; the first is described in why.
+ * Errors: CVT_ERR_INPUT (an L2 triangulation), CVT_ERR_NOMEM. */
+cvt_status cvt_dt_check_squares(const cvt_dt *dt, size_t *holding, char *why, size_t why_len);
 
 #endif

@@ -61,7 +61,8 @@ static const char *USAGE_TRIANGULATE =
     "no triangle, and the program says which input lines were merged into which.\n"
     "  --stats  counts, duplicates, predicate filter failures, time per phase\n"
     "  --check  verify the triangulation with exact predicates (slow): its structure, and\n"
-    "           in L2 the empty circle across every edge\n";
+    "           the empty circle across every edge (L2) or every square searched for points\n"
+    "           inside (L-inf; triangles on the hull left out)\n";
 
 static const char *USAGE_VORONOI =
     "usage: cvt voronoi [--norm l2|linf] [--domain D] [--cell-threads N] [-o OUT] [--stats] IN\n"
@@ -342,7 +343,15 @@ static int cmd_triangulate(int argc, char **argv)
     if (o.check) {
         char why[512];
         if (cvt_dt_check(&dt, why, sizeof why) != CVT_OK) die(2, "check failed: %s", why);
-        fprintf(stderr, "check: ok\n");
+        if (o.norm == CVT_NORM_LINF) {
+            size_t held;
+            s = cvt_dt_check_squares(&dt, &held, why, sizeof why);
+            if (s != CVT_OK) die(2, "check: %s", cvt_status_str(s));
+            if (held) die(2, "check failed: %zu triangles' squares hold a point; %s", held, why);
+            fprintf(stderr, "check: ok (every square is empty)\n");
+        } else {
+            fprintf(stderr, "check: ok\n");
+        }
     }
     report_duplicates(&dt, o.in, o.stats);
     if (o.stats) print_dt_stats(&dt, t_read);

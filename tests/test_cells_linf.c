@@ -224,6 +224,14 @@ static size_t empty_squares(const char *name, const double *xy, size_t n)
     cvt_status s = cvt_dt_build(&dt, xy, n);
     CHECK_MSG(s == CVT_OK, "%s: %s", name, cvt_status_str(s));
     size_t bad = s == CVT_OK ? holding_triangles(&dt, name, xy, n) : 0;
+    if (s == CVT_OK) {
+        /* the library's own search (cvt_dt_check_squares) agrees */
+        size_t held;
+        char why[160];
+        CHECK_OK(cvt_dt_check_squares(&dt, &held, why, sizeof why));
+        CHECK_MSG(held == bad, "%s: cvt_dt_check_squares finds %zu triangles holding a point, "
+                  "the brute force %zu (%s)", name, held, bad, why);
+    }
     cvt_dt_free(&dt);
     return bad;
 }
@@ -866,6 +874,49 @@ static int flip_edge(cvt_dt *dt, const double *xy, cvt_idx t, int k)
     return 1;
 }
 
+/* cvt_dt_check_squares against the brute force on triangulations that are
+ * not empty-square: a build of random points, then of integer points with
+ * repeats (ties on the squares' sides), each with random edges flipped.
+ * Every triangle the brute force finds holding a point strictly inside is
+ * found (the brute force shrinks the squares by 1e-12, the check is exact,
+ * so it may find a few more, never fewer), and after a fresh build none. */
+static void test_check_squares(void)
+{
+    for (int set = 0; set < 2; set++) {
+        const size_t n = 2000;
+        double *xy = malloc(2 * n * sizeof *xy);
+        cvt_rng r;
+        cvt_rng_seed(&r, 61 + (uint64_t)set);
+        for (size_t i = 0; i < 2 * n; i++)
+            xy[i] = set ? (double)(cvt_rng_next(&r) % 60) : cvt_rng_uniform(&r);
+        cvt_dt dt;
+        cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
+        CHECK_OK(cvt_dt_build(&dt, xy, n));
+        size_t held = 1;
+        char why[160];
+        CHECK_OK(cvt_dt_check_squares(&dt, &held, why, sizeof why));
+        CHECK_MSG(held == 0, "set %d as built: %zu triangles hold a point (%s)", set, held, why);
+        size_t flips = 0;
+        for (int k = 0; k < 400; k++)
+            flips += (size_t)flip_edge(&dt, xy, (cvt_idx)(cvt_rng_next(&r) % dt.n_tri),
+                                       (int)(cvt_rng_next(&r) % 3));
+        size_t brute = holding_triangles(&dt, set ? "integer points, flipped" : "random, flipped", xy, n);
+        CHECK_OK(cvt_dt_check_squares(&dt, &held, why, sizeof why));
+        CHECK_MSG(brute > 0 && held >= brute && held <= brute + brute / 10 + 2,
+                  "set %d after %zu flips: the check finds %zu, the brute force %zu", set, flips,
+                  held, brute);
+        fprintf(stderr, "  %s, %zu flips: %zu triangles hold a point (brute force %zu)\n",
+                set ? "integer points" : "random points", flips, held, brute);
+        cvt_dt dl2;
+        cvt_dt_init(&dl2, CVT_NORM_L2, NULL);
+        CHECK_OK(cvt_dt_build(&dl2, xy, n));
+        CHECK(cvt_dt_check_squares(&dl2, &held, why, sizeof why) == CVT_ERR_INPUT);
+        cvt_dt_free(&dl2);
+        cvt_dt_free(&dt);
+        free(xy);
+    }
+}
+
 /* The local certificate of the cells (cvt_cells_linf.c, certify): every
  * triangle it marks good without a scan has an exact closed circumsquare
  * that holds no generator but its three vertices.  Brute force over every
@@ -1302,6 +1353,7 @@ int main(void)
     RUN(test_cells_near_duplicates);
     RUN(test_certificate);
     RUN(test_certificate_one_flip);
+    RUN(test_check_squares);
     RUN(test_cells_threads);
     RUN(test_cells_threads_nomem);
     return harness_summary("test_cells_linf");

@@ -101,6 +101,9 @@ static void test_triangulate(void)
     /* random points, nothing written without -o */
     CHECK(run("triangulate --random 1000 --seed 3 --stats") == 0);
     CHECK_MSG(strstr(err_text, "points 1000") != NULL, "%s", err_text);
+    /* --check, L-inf: every square searched */
+    CHECK(run("triangulate --norm linf --random 3000 --check") == 0);
+    CHECK_MSG(strstr(err_text, "every square is empty") != NULL, "%s", err_text);
     /* duplicates are merged and reported with their lines */
     put("dup.xy", "0 0\n1 0\n0 1\n1 0\n");
     CHECK(run("triangulate -o dup.tri dup.xy") == 0);
