@@ -2177,6 +2177,9 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
  * instead of 6.4 s) */
 enum { LINF_SMALL = 200000, LINF_VISITS_SMALL = 1000 };
 enum { LINF_DEPTH = 3, LINF_EFFORT = 64, LINF_EFFORT_MIN = 2000000 };
+/* the triangles the pass could not fix that it looks at again at the end;
+ * past that many it reports itself unsettled */
+enum { LINF_DOUBT = 256 };
 
 typedef struct linf_settle_state {
     linf_flip_state *fs;
@@ -2652,10 +2655,14 @@ static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
     /* the hull flags, one byte a vertex, after the flip counts in first_of
      * (4 (n + 1) bytes) */
     CVT_ASSERT(nt + n + 1 <= 4 * (n + 1));
-    linf_settle_state ss = {fs, fs->nflip + nt, 0, LINF_EFFORT * nt + LINF_EFFORT_MIN,
-                            LINF_VISITS * nt + LINF_VISITS_MIN +
-                                (nt < LINF_SMALL ? LINF_VISITS_SMALL * (LINF_SMALL - nt) : 0),
-                            0};
+    const double scale = dt->linf_effort > 0 ? dt->linf_effort : 1.0;
+    const double effort = scale * (double)(LINF_EFFORT * nt + LINF_EFFORT_MIN);
+    const double visits =
+        scale * (double)(LINF_VISITS * nt + LINF_VISITS_MIN +
+                         (nt < LINF_SMALL ? LINF_VISITS_SMALL * (LINF_SMALL - nt) : 0));
+    linf_settle_state ss = {fs, fs->nflip + nt, 0,
+                            effort < 0x1p62 ? (size_t)effort : (size_t)1 << 62,
+                            visits < 0x1p62 ? (size_t)visits : (size_t)1 << 62, 0};
     memset(ss.hull, 0, n + 1);
     for (size_t g = nt; g < total; g++)
         ss.hull[dt->tri_v[3 * g]] = ss.hull[dt->tri_v[3 * g + 1]] = 1;
@@ -2666,6 +2673,13 @@ static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
         fs->nflip[t] &= (uint8_t)~LINF_CAND;
         CVT_TRY(linf_candidate(dt, &ss, (cvt_idx)t));
     }
+    /* the triangles found bad that neither a move nor a forced edge
+     * fixed: a later move may still replace them (the stress sets have
+     * such triangles and end with none bad), so they are looked at again
+     * at the end */
+    cvt_idx doubt[LINF_DOUBT];
+    size_t nd = 0;
+    int open = 0;
     while (ss.work && fs->budget && ss.effort && !ss.spent) {
         cvt_idx t = dt->stack[--ss.work];
         fs->nflip[t] &= (uint8_t)~LINF_CAND;
@@ -2675,8 +2689,21 @@ static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
         for (int i = 0; i < 3 && cost > 0 && !kept; i++)
             CVT_TRY(linf_move(dt, &ss, t, i, 0.0, 0.0, LINF_DEPTH, &kept));
         if (cost > 0 && !kept) CVT_TRY(linf_force(dt, &ss, t, &kept));
+        if (cost > 0 && !kept) {
+            if (nd < LINF_DOUBT) doubt[nd++] = t;
+            else open = 1;
+        }
     }
     for (size_t k = 0; k < ss.work; k++) fs->nflip[dt->stack[k]] &= (uint8_t)~LINF_CAND;
+    /* a bound reached: work left, or a move cut short (its triangle is
+     * not known to be good) */
+    open |= ss.work != 0 || !fs->budget || !ss.effort || ss.spent;
+    for (size_t k = 0; k < nd && !open; k++) {
+        double cost;
+        CVT_TRY(linf_cost(dt, &ss, doubt[k], &cost));
+        open = cost > 0 || ss.spent;
+    }
+    dt->stats.linf_unsettled = open;
     return CVT_OK;
 }
 

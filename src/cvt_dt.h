@@ -46,6 +46,14 @@ typedef struct cvt_dt_stats {
     int repaired;         /* last rebuild was done by flips, not reinsertion */
     size_t n_reinserted;  /* vertices the last rebuild took out and put back */
     double t_sort, t_insert, t_repair; /* seconds, last build or rebuild */
+    /* L-inf: 1 when the settling pass (cvt_dt.c, linf_settle) stopped on a
+     * work bound with triangles still to look at, or left one it had found
+     * with a point strictly inside its square: the triangulation may then
+     * hold such triangles, which cvt_dt_check_squares finds.  0 when no pass
+     * left one it knows of; that is no proof either (a triangle no pass
+     * flagged is never searched), and the exact answer is again
+     * cvt_dt_check_squares'.  No tested set has come near the bounds. */
+    int linf_unsettled;
     cvt_pred_counts pred;
 } cvt_dt_stats;
 
@@ -61,6 +69,11 @@ typedef struct cvt_dt {
     cvt_idx *dup_of;          /* n_points */
     cvt_idx *order;           /* insertion order, n_points */
     cvt_dt_stats stats;
+    /* L-inf: the settling pass's work bounds, as a multiple of the
+     * defaults (0 means 1; cvt_dt_init sets 0).  Larger settles harder
+     * sets at more cost; smaller bounds the time spent on sets full of
+     * shared coordinates (stats.linf_unsettled says when that left work). */
+    double linf_effort;
 
     /* scratch, reused; see cvt_dt.c */
     size_t cap_tri, cap_pts;

@@ -51,7 +51,7 @@ static const char *USAGE =
     "Run `cvt help run` for the main job's options.\n";
 
 static const char *USAGE_TRIANGULATE =
-    "usage: cvt triangulate [--norm l2|linf] [-o OUT] [--stats] [--check] IN\n"
+    "usage: cvt triangulate [--norm l2|linf] [-o OUT] [--stats] [--check] [--linf-effort X] IN\n"
     "       cvt triangulate --random N [--seed S] [--norm l2|linf] [-o OUT] [--stats]\n"
     "\n"
     "IN: points as text, one \"x y\" a line ('#' comments), or a Triangle .node file.\n"
@@ -62,7 +62,10 @@ static const char *USAGE_TRIANGULATE =
     "  --stats  counts, duplicates, predicate filter failures, time per phase\n"
     "  --check  verify the triangulation with exact predicates (slow): its structure, and\n"
     "           the empty circle across every edge (L2) or every square searched for points\n"
-    "           inside (L-inf; triangles on the hull left out)\n";
+    "           inside (L-inf; triangles on the hull left out)\n"
+    "  --linf-effort X  L-inf: the work bounds of the pass that settles sets full of shared\n"
+    "           coordinates, times X (default 1).  When a bound stops it with work left the\n"
+    "           program warns: a triangle's square may then hold a point (--check tells)\n";
 
 static const char *USAGE_VORONOI =
     "usage: cvt voronoi [--norm l2|linf] [--domain D] [--cell-threads N] [-o OUT] [--stats] IN\n"
@@ -261,12 +264,15 @@ static void print_dt_stats(const cvt_dt *dt, double t_read)
             "walk steps %zu, cavity shrinks %zu\n"
             "orient2d %llu (exact %llu), incircle %llu (exact %llu, ties broken %llu), "
             "insquare %llu (ties %llu)\n"
-            "time: read %.3f s, sort %.3f s, insert %.3f s\n",
+            "time: read %.3f s, sort %.3f s, insert %.3f s\n%s",
             s->n_points, s->n_duplicates, s->n_tri, s->n_hull, s->walk_steps, s->cavity_shrinks,
             (unsigned long long)s->pred.orient, (unsigned long long)s->pred.orient_exact,
             (unsigned long long)s->pred.incircle, (unsigned long long)s->pred.incircle_exact,
             (unsigned long long)s->pred.incircle_sos, (unsigned long long)s->pred.insquare,
-            (unsigned long long)s->pred.insquare_ties, t_read, s->t_sort, s->t_insert);
+            (unsigned long long)s->pred.insquare_ties, t_read, s->t_sort, s->t_insert,
+            dt->norm != CVT_NORM_LINF ? ""
+            : s->linf_unsettled      ? "settling: stopped on its work bound, work left\n"
+                                     : "settling: done, nothing left that it knows of\n");
 }
 
 static const char *dt_error(cvt_status s)
@@ -288,7 +294,8 @@ typedef struct {
     size_t random_n;
     uint64_t seed;
     int stats, check;
-    int threads; /* voronoi: threads building the cells */
+    int threads;   /* voronoi: threads building the cells */
+    double effort; /* triangulate: cvt_dt.linf_effort */
 } geo_opts;
 
 static void parse_geo(int argc, char **argv, geo_opts *o, int voronoi, const char *usage)
@@ -306,7 +313,11 @@ static void parse_geo(int argc, char **argv, geo_opts *o, int voronoi, const cha
         else if (!strcmp(a, "--seed")) o->seed = (uint64_t)parse_long(a, NEXT(), 0, 0x7fffffffffffffffL);
         else if (!strcmp(a, "--stats")) o->stats = 1;
         else if (!strcmp(a, "--check")) o->check = 1;
-        else if (voronoi && !strcmp(a, "--domain")) o->domain = NEXT();
+        else if (!voronoi && !strcmp(a, "--linf-effort")) {
+            o->effort = parse_double(a, NEXT());
+            if (!(o->effort > 0 && o->effort <= 1e6))
+                die(1, "--linf-effort %s: give a number in (0, 1e6]", argv[i]);
+        } else if (voronoi && !strcmp(a, "--domain")) o->domain = NEXT();
         else if (voronoi && !strcmp(a, "--cell-threads"))
             o->threads = (int)parse_long(a, NEXT(), 0, CVT_POOL_MAX);
         else if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
@@ -337,9 +348,16 @@ static int cmd_triangulate(int argc, char **argv)
     double t_read = cvt_now() - t0;
     cvt_dt dt;
     cvt_dt_init(&dt, o.norm, NULL);
+    dt.linf_effort = o.effort;
     cvt_status s = cvt_dt_build(&dt, xy, n);
     if (s != CVT_OK) die(s == CVT_ERR_INPUT || s == CVT_ERR_DEGENERATE ? 1 : 2, "%s: %s",
                          o.in ? o.in : "random points", dt_error(s));
+    if (dt.stats.linf_unsettled)
+        fprintf(stderr,
+                "%s: warning: the L-inf settling pass stopped on its work bound with work left:\n"
+                "  some triangle's square may hold a point (--check finds them; --linf-effort X\n"
+                "  with X > %g works harder)\n",
+                prog, o.effort > 0 ? o.effort : 1.0);
     if (o.check) {
         char why[512];
         if (cvt_dt_check(&dt, why, sizeof why) != CVT_OK) die(2, "check failed: %s", why);
@@ -549,6 +567,9 @@ static void write_run_output(const char *out, size_t n, const double *xy, const 
     const char *fmt = ext(out);
     cvt_io_error e;
     cvt_status s;
+    if ((!strcmp(fmt, "msh") || !strcmp(fmt, "vtk")) && dt->stats.linf_unsettled)
+        fprintf(stderr, "%s: warning: the L-inf settling pass stopped on its work bound: some "
+                "triangle's square in %s may hold a point\n", prog, out);
     if (!strcmp(fmt, "msh")) {
         s = cvt_io_write_msh(out, n, xy, dt->n_tri, dt->tri_v, 0, NULL, &e);
     } else if (!strcmp(fmt, "vtk")) {

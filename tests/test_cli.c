@@ -2,6 +2,7 @@
  * and where, outputs that are written whole or not at all, determinism.
  * The program's path comes from $CVT (make test sets it). */
 #define _POSIX_C_SOURCE 200809L
+#include "cvt_base.h"
 #include "harness.h"
 
 #include <stdarg.h>
@@ -108,6 +109,48 @@ static void test_triangulate(void)
     put("dup.xy", "0 0\n1 0\n0 1\n1 0\n");
     CHECK(run("triangulate -o dup.tri dup.xy") == 0);
     CHECK_MSG(strstr(err_text, "point 3 (line 4) = point 1 (line 2)") != NULL, "%s", err_text);
+}
+
+/* Points on three vertical and three horizontal lines at the same three
+ * coordinates, turned by a quarter: the set of test_dt_linf_stress.c's
+ * test_gridlines_63, whose L-inf settling pass needs most of its default
+ * work bounds (same generator, same numbers). */
+static void put_gridlines(const char *name)
+{
+    cvt_rng r;
+    cvt_rng_seed(&r, 1000 * 4 + 63);
+    (void)cvt_rng_next(&r); /* the line count the other kinds draw */
+    const size_t lines = 3 + 63 % 3, n = 1000 + 400 * (63 % 8 + 1);
+    double pos[16];
+    for (size_t l = 0; l < lines; l++) pos[l] = cvt_rng_uniform(&r);
+    (void)cvt_rng_next(&r); /* the integer kind's side */
+    char p[512];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    FILE *f = fopen(p, "w");
+    for (size_t i = 0; i < n; i++) {
+        double line = pos[cvt_rng_next(&r) % lines], u = cvt_rng_uniform(&r);
+        double x = i & 1 ? line : u, y = i & 1 ? u : line;
+        fprintf(f, "%.17g %.17g\n", -y, x);
+    }
+    fclose(f);
+}
+
+/* The L-inf settling pass stopped by its bounds says so, and --check then
+ * fails; with the default bounds neither. */
+static void test_linf_effort(void)
+{
+    put_gridlines("lines.xy");
+    CHECK(run("triangulate --norm linf --linf-effort 0.01 -o cut.tri lines.xy") == 0);
+    CHECK_MSG(strstr(err_text, "warning: the L-inf settling pass stopped") != NULL, "%s", err_text);
+    CHECK(exists("cut.tri"));
+    EXPECT_FAIL(2, "squares hold a point", "triangulate --norm linf --linf-effort 0.01 --check lines.xy");
+    CHECK(run("triangulate --norm linf --check --stats lines.xy") == 0);
+    CHECK_MSG(strstr(err_text, "warning") == NULL && strstr(err_text, "every square is empty") &&
+                  strstr(err_text, "settling: done"),
+              "%s", err_text);
+    EXPECT_FAIL(1, "--linf-effort 0: give a number in (0, 1e6]",
+                "triangulate --norm linf --linf-effort 0 lines.xy");
+    EXPECT_FAIL(1, "--linf-effort", "triangulate --norm linf --linf-effort lots lines.xy");
 }
 
 static void test_bad_points(void)
@@ -262,6 +305,7 @@ int main(void)
     snprintf(dir, sizeof dir, "/tmp/cvt-cli-XXXXXX");
     if (!mkdtemp(dir)) return 1;
     RUN(test_triangulate);
+    RUN(test_linf_effort);
     RUN(test_bad_points);
     RUN(test_voronoi);
     RUN(test_gmsh_reads);

@@ -212,6 +212,8 @@ static void test_stress(void)
                     cvt_status c = cvt_dt_check(&dt, why, sizeof why);
                     CHECK_MSG(c == CVT_OK, "%s: %s", name, why);
                     size_t bad = holding(&dt, name, xy, n);
+                    CHECK_MSG(!dt.stats.linf_unsettled, "%s: the settling pass stopped on a bound",
+                              name);
                     total += bad, sets++;
                     failing += bad != 0;
                     per_kind[kind][turn] += bad;
@@ -272,15 +274,22 @@ static void ten_lines(size_t n, uint64_t seed)
  * pinned by a third point on another line so that their square reaches
  * over the near points of the first one (locally every quadrilateral
  * ties). */
-static void test_gridlines_63(void)
+static double *gridlines_63(size_t *n)
 {
-    size_t n = 1000 + 400 * (63 % 8 + 1);
-    double *xy = malloc(2 * n * sizeof *xy);
-    make_set(KIND_GRIDLINES, 63, n, xy);
-    for (size_t i = 0; i < n; i++) {
+    *n = 1000 + 400 * (63 % 8 + 1);
+    double *xy = malloc(2 * *n * sizeof *xy);
+    make_set(KIND_GRIDLINES, 63, *n, xy);
+    for (size_t i = 0; i < *n; i++) {
         double x = xy[2 * i];
         xy[2 * i] = -xy[2 * i + 1], xy[2 * i + 1] = x;
     }
+    return xy;
+}
+
+static void test_gridlines_63(void)
+{
+    size_t n;
+    double *xy = gridlines_63(&n);
     cvt_dt dt;
     cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
     CHECK_OK(cvt_dt_build(&dt, xy, n));
@@ -289,7 +298,44 @@ static void test_gridlines_63(void)
     size_t bad = holding(&dt, "grid lines seed 63 turned", xy, n);
     CHECK_MSG(bad == 0, "grid lines seed 63 turned: %zu triangles hold a point strictly "
               "inside their conflict region", bad);
+    CHECK(!dt.stats.linf_unsettled);
     cvt_dt_free(&dt);
+    free(xy);
+}
+
+/* The same set with the settling pass's bounds cut (cvt_dt.linf_effort):
+ * it stops with triangles holding a point, and must say so
+ * (stats.linf_unsettled); the exact check (cvt_dt_check_squares) finds
+ * the triangles the brute force does.  With the bounds raised it settles
+ * as with the defaults. */
+static void test_unsettled(void)
+{
+    size_t n;
+    double *xy = gridlines_63(&n);
+    const double efforts[] = {0.002, 0.01, 0.05, 4.0};
+    for (size_t k = 0; k < sizeof efforts / sizeof *efforts; k++) {
+        cvt_dt dt;
+        cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
+        dt.linf_effort = efforts[k];
+        CHECK_OK(cvt_dt_build(&dt, xy, n));
+        char why[256] = "";
+        CHECK_MSG(cvt_dt_check(&dt, why, sizeof why) == CVT_OK, "effort %g: %s", efforts[k], why);
+        size_t bad = holding(&dt, "grid lines seed 63 turned, bounds cut", xy, n), held = 0;
+        CHECK_OK(cvt_dt_check_squares(&dt, &held, why, sizeof why));
+        fprintf(stderr, "  effort %g: %zu triangles hold a point, unsettled %d\n", efforts[k],
+                bad, dt.stats.linf_unsettled);
+        CHECK_MSG(held == bad, "effort %g: the check finds %zu, the brute force %zu", efforts[k],
+                  held, bad);
+        if (efforts[k] < 1) {
+            CHECK_MSG(bad > 0, "effort %g: no triangle left holding a point (the set no longer "
+                      "tests the flag)", efforts[k]);
+            CHECK_MSG(dt.stats.linf_unsettled, "effort %g: %zu triangles hold a point and the "
+                      "build does not say so", efforts[k], bad);
+        } else {
+            CHECK(bad == 0 && !dt.stats.linf_unsettled);
+        }
+        cvt_dt_free(&dt);
+    }
     free(xy);
 }
 
@@ -340,6 +386,7 @@ int main(void)
 {
     RUN(test_stress);
     RUN(test_gridlines_63);
+    RUN(test_unsettled);
     RUN(test_ten_lines);
     RUN(test_ten_lines_rebuild);
     RUN(test_ten_lines_1e5);
