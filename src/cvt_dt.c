@@ -2120,12 +2120,16 @@ static cvt_status linf_global(cvt_dt *dt, linf_flip_state *fs)
  * flips do not move, and the global pass (one vertex brought next to one
  * triangle) does not either: the strip has to be un-sheared step by step,
  * from the ends of the sheared part.
- * This pass is guided by the property itself.  A triangle is bad when none
- * of its vertices is on the hull, it has a circumsquare (unique or
- * sliding) and some vertex lies strictly inside its conflict region
- * (exact, and found by an exhaustive search: linf_holds); whether it is bad
- * depends on its three vertices only, never on the rest of the
- * triangulation.  The potential is the sum over the bad triangles of the
+ * This pass is guided by the property itself.  A triangle is bad when it
+ * has a circumsquare (unique or sliding) and some vertex lies strictly
+ * inside its conflict region (exact, and found by an exhaustive search:
+ * linf_holds); whether it is bad depends on its three vertices only, never
+ * on the rest of the triangulation.  Triangles touching the hull count too
+ * (on 3 of 160 sets of lines at shared coordinates, seeds 21 to 100, such
+ * triangles held a point while the pass left them out), though one may be
+ * bad whatever the triangulation: the L-inf Delaunay graph need not cover
+ * the convex hull, and a triangle filling a pocket it leaves there has no
+ * empty square.  Such a triangle only costs the moves tried on it.  The potential is the sum over the bad triangles of the
  * side of their smallest square.  A move is a sequence of up to LINF_DEPTH
  * flips starting at an edge of a bad triangle, each at an outer edge of
  * the two triangles the one before made; it is kept when it lowers the
@@ -2284,7 +2288,6 @@ static cvt_status linf_cost(cvt_dt *dt, linf_settle_state *ss, cvt_idx t, double
 {
     const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
     *cost = 0.0;
-    if (ss->hull[v[0]] | ss->hull[v[1]] | ss->hull[v[2]]) return CVT_OK;
     int holds;
     CVT_TRY(linf_holds(dt, ss, t, &holds));
     if (holds > 0) {
@@ -2676,7 +2679,8 @@ static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
     /* the triangles found bad that neither a move nor a forced edge
      * fixed: a later move may still replace them (the stress sets have
      * such triangles and end with none bad), so they are looked at again
-     * at the end */
+     * at the end; one touching the hull may fill a pocket (see above) and
+     * is left to cvt_dt_check_squares, which counts those apart */
     cvt_idx doubt[LINF_DOUBT];
     size_t nd = 0;
     int open = 0;
@@ -2689,7 +2693,8 @@ static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
         for (int i = 0; i < 3 && cost > 0 && !kept; i++)
             CVT_TRY(linf_move(dt, &ss, t, i, 0.0, 0.0, LINF_DEPTH, &kept));
         if (cost > 0 && !kept) CVT_TRY(linf_force(dt, &ss, t, &kept));
-        if (cost > 0 && !kept) {
+        const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+        if (cost > 0 && !kept && !(ss.hull[v[0]] | ss.hull[v[1]] | ss.hull[v[2]])) {
             if (nd < LINF_DOUBT) doubt[nd++] = t;
             else open = 1;
         }
@@ -2699,6 +2704,8 @@ static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
      * not known to be good) */
     open |= ss.work != 0 || !fs->budget || !ss.effort || ss.spent;
     for (size_t k = 0; k < nd && !open; k++) {
+        const cvt_idx *v = dt->tri_v + 3 * (size_t)doubt[k];
+        if (ss.hull[v[0]] | ss.hull[v[1]] | ss.hull[v[2]]) continue; /* the slot was reused */
         double cost;
         CVT_TRY(linf_cost(dt, &ss, doubt[k], &cost));
         open = cost > 0 || ss.spent;
@@ -3005,9 +3012,11 @@ cvt_status cvt_dt_check(const cvt_dt *dt, char *why, size_t why_len)
     return CVT_OK;
 }
 
-cvt_status cvt_dt_check_squares(const cvt_dt *dt, size_t *holding, char *why, size_t why_len)
+cvt_status cvt_dt_check_squares(const cvt_dt *dt, size_t *holding, size_t *on_hull, char *why,
+                                size_t why_len)
 {
     *holding = 0;
+    if (on_hull) *on_hull = 0;
     if (why && why_len) why[0] = 0;
     if (!dt->built) FAIL("not built");
     if (dt->norm != CVT_NORM_LINF) return CVT_ERR_INPUT;
@@ -3042,7 +3051,7 @@ cvt_status cvt_dt_check_squares(const cvt_dt *dt, size_t *holding, char *why, si
     for (size_t g = nt; g < total; g++) hull[dt->tri_v[3 * g]] = hull[dt->tri_v[3 * g + 1]] = 1;
     for (size_t t = 0; t < nt; t++) {
         const cvt_idx *v = dt->tri_v + 3 * t;
-        if (hull[v[0]] || hull[v[1]] || hull[v[2]]) continue;
+        const int touches = hull[v[0]] | hull[v[1]] | hull[v[2]];
         const double *a = xy + 2 * (size_t)v[0], *b = xy + 2 * (size_t)v[1], *c = xy + 2 * (size_t)v[2];
         double box[4];
         int rounded;
@@ -3059,12 +3068,13 @@ cvt_status cvt_dt_check_squares(const cvt_dt *dt, size_t *holding, char *why, si
                 if (!(d[0] > lx && d[0] < hx && d[1] > ly && d[1] < hy)) continue;
                 if (i == v[0] || i == v[1] || i == v[2] || cvt_insquare_strict(a, b, c, d) <= 0) continue;
                 if (!*holding && why && why_len)
-                    snprintf(why, why_len, "triangle %zu (%u %u %u): point %u lies inside its square",
-                             t, v[0], v[1], v[2], i);
+                    snprintf(why, why_len, "triangle %zu (%u %u %u%s): point %u lies inside its square",
+                             t, v[0], v[1], v[2], touches ? ", on the hull" : "", i);
                 found = 1;
                 break;
             }
         *holding += (size_t)found;
+        if (on_hull) *on_hull += (size_t)(found & touches);
     }
 #undef BX
 #undef BY

@@ -48,8 +48,9 @@ typedef struct cvt_dt_stats {
     double t_sort, t_insert, t_repair; /* seconds, last build or rebuild */
     /* L-inf: 1 when the settling pass (cvt_dt.c, linf_settle) stopped on a
      * work bound with triangles still to look at, or left one it had found
-     * with a point strictly inside its square: the triangulation may then
-     * hold such triangles, which cvt_dt_check_squares finds.  0 when no pass
+     * with a point strictly inside its square (one touching the hull aside:
+     * it may be unavoidable, see cvt_dt_check_squares): the triangulation
+     * may then hold such triangles, which cvt_dt_check_squares finds.  0 when no pass
      * left one it knows of; that is no proof either (a triangle no pass
      * flagged is never searched), and the exact answer is again
      * cvt_dt_check_squares'.  No tested set has come near the bounds. */
@@ -137,12 +138,17 @@ cvt_status cvt_dt_check(const cvt_dt *dt, char *why, size_t why_len);
 
 /* L-inf: the global empty-square check (slow; `cvt triangulate --check`).
  * Every finite triangle with a circumsquare (unique, or sliding: the
- * rectangle common to its squares, cvt_insquare_region), none of whose
- * vertices is on the hull (such triangles may fill pockets the L-inf
- * Delaunay graph leaves there), is searched, over a grid of the points, for
- * a point strictly inside that region (cvt_insquare_strict, exact).
- * *holding: the triangles that hold one; the first is described in why.
+ * rectangle common to its squares, cvt_insquare_region) is searched, over a
+ * grid of the points, for a point strictly inside that region
+ * (cvt_insquare_strict, exact).  *holding: the triangles that hold one (the
+ * first is described in why); *on_hull (unless NULL): how many of them
+ * have a vertex on the hull.  Those may be unavoidable: the L-inf Delaunay
+ * graph need not cover the convex hull, and a triangle filling a pocket it
+ * leaves there can have no empty square whatever the triangulation.  (No
+ * tested set keeps one: near the hull such triples tend to have no
+ * circumsquare at all, and the settling pass fixes those that can be.)
  * Errors: CVT_ERR_INPUT (an L2 triangulation), CVT_ERR_NOMEM. */
-cvt_status cvt_dt_check_squares(const cvt_dt *dt, size_t *holding, char *why, size_t why_len);
+cvt_status cvt_dt_check_squares(const cvt_dt *dt, size_t *holding, size_t *on_hull, char *why,
+                                size_t why_len);
 
 #endif

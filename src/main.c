@@ -62,7 +62,8 @@ static const char *USAGE_TRIANGULATE =
     "  --stats  counts, duplicates, predicate filter failures, time per phase\n"
     "  --check  verify the triangulation with exact predicates (slow): its structure, and\n"
     "           the empty circle across every edge (L2) or every square searched for points\n"
-    "           inside (L-inf; triangles on the hull left out)\n"
+    "           inside (L-inf; a triangle on the hull that holds one is reported, not failed:\n"
+    "           it may fill a pocket the L-inf Delaunay graph leaves there)\n"
     "  --linf-effort X  L-inf: the work bounds of the pass that settles sets full of shared\n"
     "           coordinates, times X (default 1).  When a bound stops it with work left the\n"
     "           program warns: a triangle's square may then hold a point (--check tells)\n";
@@ -362,11 +363,18 @@ static int cmd_triangulate(int argc, char **argv)
         char why[512];
         if (cvt_dt_check(&dt, why, sizeof why) != CVT_OK) die(2, "check failed: %s", why);
         if (o.norm == CVT_NORM_LINF) {
-            size_t held;
-            s = cvt_dt_check_squares(&dt, &held, why, sizeof why);
+            size_t held, on_hull;
+            s = cvt_dt_check_squares(&dt, &held, &on_hull, why, sizeof why);
             if (s != CVT_OK) die(2, "check: %s", cvt_status_str(s));
-            if (held) die(2, "check failed: %zu triangles' squares hold a point; %s", held, why);
-            fprintf(stderr, "check: ok (every square is empty)\n");
+            if (held > on_hull)
+                die(2, "check failed: %zu triangles' squares hold a point (%zu of them on the hull); %s",
+                    held, on_hull, why);
+            if (held)
+                fprintf(stderr, "check: ok but for %zu triangles touching the hull whose squares "
+                        "hold a point (%s); such a triangle can be unavoidable: it may fill a "
+                        "pocket that no L-inf Delaunay triangle covers\n", held, why);
+            else
+                fprintf(stderr, "check: ok (every square is empty)\n");
         } else {
             fprintf(stderr, "check: ok\n");
         }

@@ -9,8 +9,10 @@
  *   (test_dt_local_delaunay);
  * - the global brute-force empty-square test: every finite triangle with a
  *   unique circumsquare has no other point strictly inside it, a sliding one
- *   none strictly inside the rectangle common to its squares (triangles
- *   touching the hull are left out, they may fill the hull's pockets).
+ *   none strictly inside the rectangle common to its squares, triangles
+ *   touching the hull included (such a triangle may fill a pocket that the
+ *   L-inf Delaunay graph leaves along the hull and then hold a point
+ *   whatever the triangulation; no fixture has one).
  *   Local flips alone do not give that in L-inf (no lifting): the fixtures
  *   "shifted grid", "shared coordinates", "random 3000" and "integer
  *   points" each had triangles holding a point until the triangulation
@@ -181,14 +183,8 @@ static size_t holding_triangles(const cvt_dt *dtp, const char *name, const doubl
     const cvt_dt *d = dtp;
     cvt_status s = CVT_OK;
     size_t bad = 0;
-    /* hull vertices: triangles touching the hull may be fillers of the
-     * pockets the L-inf Delaunay graph leaves there, so they are skipped */
-    char *hull = calloc(n + 1, 1);
-    for (size_t g = d->n_tri; s == CVT_OK && g < d->n_tri + d->n_ghost; g++)
-        hull[d->tri_v[3 * g]] = hull[d->tri_v[3 * g + 1]] = 1;
     for (size_t t = 0; s == CVT_OK && t < d->n_tri; t++) {
         const cvt_idx *v = d->tri_v + 3 * t;
-        if (hull[v[0]] || hull[v[1]] || hull[v[2]]) continue;
         const double *a = xy + 2 * (size_t)v[0], *b = xy + 2 * (size_t)v[1],
                      *p = xy + 2 * (size_t)v[2];
         double cx, cy, h, lx, ly;
@@ -213,7 +209,6 @@ static size_t holding_triangles(const cvt_dt *dtp, const char *name, const doubl
             }
         }
     }
-    free(hull);
     return bad;
 }
 
@@ -226,11 +221,12 @@ static size_t empty_squares(const char *name, const double *xy, size_t n)
     size_t bad = s == CVT_OK ? holding_triangles(&dt, name, xy, n) : 0;
     if (s == CVT_OK) {
         /* the library's own search (cvt_dt_check_squares) agrees */
-        size_t held;
+        size_t held, on_hull;
         char why[160];
-        CHECK_OK(cvt_dt_check_squares(&dt, &held, why, sizeof why));
-        CHECK_MSG(held == bad, "%s: cvt_dt_check_squares finds %zu triangles holding a point, "
-                  "the brute force %zu (%s)", name, held, bad, why);
+        CHECK_OK(cvt_dt_check_squares(&dt, &held, &on_hull, why, sizeof why));
+        CHECK_MSG(held == bad && on_hull <= held, "%s: cvt_dt_check_squares finds %zu triangles "
+                  "holding a point (%zu on the hull), the brute force %zu (%s)", name, held,
+                  on_hull, bad, why);
     }
     cvt_dt_free(&dt);
     return bad;
@@ -894,14 +890,14 @@ static void test_check_squares(void)
         CHECK_OK(cvt_dt_build(&dt, xy, n));
         size_t held = 1;
         char why[160];
-        CHECK_OK(cvt_dt_check_squares(&dt, &held, why, sizeof why));
+        CHECK_OK(cvt_dt_check_squares(&dt, &held, NULL, why, sizeof why));
         CHECK_MSG(held == 0, "set %d as built: %zu triangles hold a point (%s)", set, held, why);
         size_t flips = 0;
         for (int k = 0; k < 400; k++)
             flips += (size_t)flip_edge(&dt, xy, (cvt_idx)(cvt_rng_next(&r) % dt.n_tri),
                                        (int)(cvt_rng_next(&r) % 3));
         size_t brute = holding_triangles(&dt, set ? "integer points, flipped" : "random, flipped", xy, n);
-        CHECK_OK(cvt_dt_check_squares(&dt, &held, why, sizeof why));
+        CHECK_OK(cvt_dt_check_squares(&dt, &held, NULL, why, sizeof why));
         CHECK_MSG(brute > 0 && held >= brute && held <= brute + brute / 10 + 2,
                   "set %d after %zu flips: the check finds %zu, the brute force %zu", set, flips,
                   held, brute);
@@ -910,7 +906,7 @@ static void test_check_squares(void)
         cvt_dt dl2;
         cvt_dt_init(&dl2, CVT_NORM_L2, NULL);
         CHECK_OK(cvt_dt_build(&dl2, xy, n));
-        CHECK(cvt_dt_check_squares(&dl2, &held, why, sizeof why) == CVT_ERR_INPUT);
+        CHECK(cvt_dt_check_squares(&dl2, &held, NULL, why, sizeof why) == CVT_ERR_INPUT);
         cvt_dt_free(&dl2);
         cvt_dt_free(&dt);
         free(xy);

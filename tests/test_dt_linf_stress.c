@@ -14,9 +14,9 @@
  * for every finite triangle with a circumsquare (unique or sliding), no
  * input point other than its vertices lies strictly inside its conflict
  * region (the square; for a sliding family the rectangle common to all
- * its squares).  Triangles touching the hull are left out: the L-inf
- * Delaunay graph can leave pockets along the hull that some triangle must
- * fill whatever the triangulation (see test_cells_linf.c).  Every
+ * its squares), triangles touching the hull included (the L-inf Delaunay
+ * graph can leave pockets along the hull that some triangle must fill
+ * whatever the triangulation, see cvt_dt.h; no set here has one).  Every
  * triangulation must also pass cvt_dt_check (counter-clockwise, symmetric
  * adjacency, Euler, convex hull), and two builds of one set agree.
  *
@@ -97,13 +97,9 @@ static size_t holding(const cvt_dt *dt, const char *name, const double *xy, size
     for (size_t i = 0; i < n; i++) o.ord[i] = i;
     g_xy = xy;
     qsort(o.ord, n, sizeof *o.ord, cmp_x);
-    char *hull = calloc(n + 1, 1);
-    for (size_t g = dt->n_tri; g < dt->n_tri + dt->n_ghost; g++)
-        hull[dt->tri_v[3 * g]] = hull[dt->tri_v[3 * g + 1]] = 1;
     size_t bad = 0;
     for (size_t t = 0; t < dt->n_tri; t++) {
         const cvt_idx *v = dt->tri_v + 3 * t;
-        if (hull[v[0]] || hull[v[1]] || hull[v[2]]) continue;
         const double *a = xy + 2 * (size_t)v[0], *b = xy + 2 * (size_t)v[1],
                      *c = xy + 2 * (size_t)v[2];
         double cx, cy, h;
@@ -143,7 +139,6 @@ static size_t holding(const cvt_dt *dt, const char *name, const double *xy, size
             }
         }
     }
-    free(hull);
     free(o.ord);
     return bad;
 }
@@ -321,7 +316,7 @@ static void test_unsettled(void)
         char why[256] = "";
         CHECK_MSG(cvt_dt_check(&dt, why, sizeof why) == CVT_OK, "effort %g: %s", efforts[k], why);
         size_t bad = holding(&dt, "grid lines seed 63 turned, bounds cut", xy, n), held = 0;
-        CHECK_OK(cvt_dt_check_squares(&dt, &held, why, sizeof why));
+        CHECK_OK(cvt_dt_check_squares(&dt, &held, NULL, why, sizeof why));
         fprintf(stderr, "  effort %g: %zu triangles hold a point, unsettled %d\n", efforts[k],
                 bad, dt.stats.linf_unsettled);
         CHECK_MSG(held == bad, "effort %g: the check finds %zu, the brute force %zu", efforts[k],
@@ -337,6 +332,40 @@ static void test_unsettled(void)
         cvt_dt_free(&dt);
     }
     free(xy);
+}
+
+/* Lines at shared coordinates, seeds 24 and 32, both ways: triangles
+ * touching the hull held a point (5 and 1 of them, the second in both
+ * turns) while the settling pass left such triangles out (they may fill
+ * pockets the L-inf Delaunay graph leaves along the hull, where no
+ * triangle can be empty); these could be emptied, and are. */
+static void test_gridlines_hull(void)
+{
+    const int seeds[] = {24, 32};
+    for (size_t k = 0; k < 2; k++)
+        for (int turn = 0; turn < 2; turn++) {
+            size_t n = 1000 + 400 * (size_t)(seeds[k] % 8 + 1);
+            double *xy = malloc(2 * n * sizeof *xy);
+            make_set(KIND_GRIDLINES, (uint64_t)seeds[k], n, xy);
+            if (turn)
+                for (size_t i = 0; i < n; i++) {
+                    double x = xy[2 * i];
+                    xy[2 * i] = -xy[2 * i + 1], xy[2 * i + 1] = x;
+                }
+            char name[80];
+            snprintf(name, sizeof name, "grid lines seed %d%s", seeds[k], turn ? " turned" : "");
+            cvt_dt dt;
+            cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
+            CHECK_OK(cvt_dt_build(&dt, xy, n));
+            size_t bad = holding(&dt, name, xy, n), held = 1, on_hull = 1;
+            char why[256] = "";
+            CHECK_OK(cvt_dt_check_squares(&dt, &held, &on_hull, why, sizeof why));
+            CHECK_MSG(bad == 0 && held == 0 && on_hull == 0 && !dt.stats.linf_unsettled,
+                      "%s: %zu triangles hold a point (check: %zu, %zu on the hull; %s)", name,
+                      bad, held, on_hull, why);
+            cvt_dt_free(&dt);
+            free(xy);
+        }
 }
 
 static void test_ten_lines(void) { ten_lines(50000, 1); }
@@ -387,6 +416,7 @@ int main(void)
     RUN(test_stress);
     RUN(test_gridlines_63);
     RUN(test_unsettled);
+    RUN(test_gridlines_hull);
     RUN(test_ten_lines);
     RUN(test_ten_lines_rebuild);
     RUN(test_ten_lines_1e5);
