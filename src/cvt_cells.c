@@ -141,6 +141,17 @@ cvt_status cvt_cells_thread_room(const cvt_cells *c, cvt_cells *own, size_t all)
     return CVT_OK;
 }
 
+cvt_status cvt_cells_output_room(cvt_cells *c, size_t need, size_t all)
+{
+    if (need <= c->cap_v) return CVT_OK;
+    need = need > all ? need : all;
+    size_t c1 = c->cap_v, c2 = c->cap_v;
+    CVT_TRY(grow_exact(c->alloc, (void **)&c->vx, &c1, need, sizeof(double)));
+    CVT_TRY(grow_exact(c->alloc, (void **)&c->vy, &c2, need, sizeof(double)));
+    c->cap_v = c1 < c2 ? c1 : c2;
+    return CVT_OK;
+}
+
 cvt_status cvt_cells_even_scratch(cvt_cells *c)
 {
     /* the threads' scratch sets and c's own (the first thread's, when it
@@ -981,7 +992,7 @@ static cvt_status build_threaded(crew *K)
             size_t m = K->off[k];
             K->off[k] = total, total += m;
         }
-        CVT_TRY(cvt_cells_reserve_vertices(c, 0, total));
+        CVT_TRY(cvt_cells_output_room(c, total, 6 * n + 64));
         CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_starts, K));
         c->start[n] = (cvt_idx)total, c->tstart[2 * n] = (cvt_idx)total;
         CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_rows, K));
@@ -998,11 +1009,9 @@ static cvt_status build_threaded(crew *K)
     for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w];
     size_t total = 0;
     for (size_t k = 0; k < pieces; k++) K->off[k] = total, total += K->hi[k] - K->lo[k];
-    /* thread 0's pieces, from the front, are in place already */
-    size_t front = 0;
-    while (front < pieces && K->who[front] == 0) front++;
-    const size_t kept = front < pieces ? K->off[front] : total;
-    CVT_TRY(cvt_cells_reserve_vertices(c, kept, total - kept));
+    /* thread 0's pieces, from the front, are in place already (and kept
+     * when the output grows) */
+    CVT_TRY(cvt_cells_output_room(c, total, 6 * n + 64));
     CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_join, K));
     c->start[n] = (cvt_idx)total;
     return CVT_OK;

@@ -103,5 +103,10 @@ cvt_status cvt_cells_reserve_scratch(cvt_cells *c, size_t m);
  * then follows what the cells need, as on one thread. */
 cvt_status cvt_cells_thread_room(const cvt_cells *c, cvt_cells *own, size_t all);
 cvt_status cvt_cells_even_scratch(cvt_cells *c);
+/* For the output that the threads' pieces are joined or gathered into:
+ * room for need vertices (contents kept), grown when it must to exactly
+ * need or the threads' `all`, whichever is larger, with no slack: a larger output would make
+ * cvt_cells_thread_room grow every thread's arrays in the next build. */
+cvt_status cvt_cells_output_room(cvt_cells *c, size_t need, size_t all);
 
 #endif

@@ -2839,11 +2839,9 @@ static cvt_status build_threaded(builder *B, crew *K, int join)
     for (size_t k = 0; k < pieces; k++) K->off[k] = total, total += K->hi[k] - K->lo[k];
     K->P.count = pieces;
     if (!join) return CVT_OK;
-    /* thread 0's pieces, from the front, are in place already */
-    size_t front = 0;
-    while (front < pieces && K->who[front] == 0) front++;
-    const size_t kept = front < pieces ? K->off[front] : total;
-    CVT_TRY(cvt_cells_reserve_vertices(c, kept, total - kept + 8));
+    /* thread 0's pieces, from the front, are in place already (and kept
+     * when the output grows) */
+    CVT_TRY(cvt_cells_output_room(c, total + 8, 16 * n + 64));
     CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_join, K));
     c->start[n] = (cvt_idx)total;
     return CVT_OK;
@@ -3095,7 +3093,7 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
             c->start[i] = (cvt_idx)pos, pos += m;
         }
         c->start[n] = (cvt_idx)pos;
-        CVT_TRY(cvt_cells_reserve_vertices(c, 0, pos + 8));
+        CVT_TRY(cvt_cells_output_room(c, pos + 8, 16 * n + 64));
         return cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_gather, K);
     }
     size_t cur = row[n];

@@ -1337,6 +1337,59 @@ static void test_cells_threads_nomem(void)
     free(xy);
 }
 
+/* On threads the first build sizes everything: a second build of the
+ * same triangulation allocates nothing, in both norms, for randomly
+ * numbered generators (renumbered, then gathered into the output) and for
+ * generators numbered along a curve (joined in place).  The gathered
+ * output once grew by half again, past the threads' own arrays, which
+ * then grew to match in the second build (and allocated in a Lloyd
+ * run's second iteration). */
+static void test_cells_threads_settle(void)
+{
+    const size_t n = 30000;
+    double *xy = malloc(2 * n * sizeof *xy);
+    cvt_domain dom;
+    cvt_domain_init(&dom, NULL);
+    CHECK_OK(cvt_domain_box(&dom, 0, 0, 1, 1));
+    for (int job = 0; job < 4; job++) {
+        const int linf = job & 1, along = job >> 1;
+        cvt_rng r;
+        cvt_rng_seed(&r, 77);
+        const size_t side = 173; /* side * side <= n: the rest uniform */
+        for (size_t i = 0; i < n; i++) {
+            if (along && i < side * side) {
+                xy[2 * i] = ((double)(i % side) + 0.5 + 0.3 * (cvt_rng_uniform(&r) - 0.5)) / side;
+                xy[2 * i + 1] = ((double)(i / side) + 0.5 + 0.3 * (cvt_rng_uniform(&r) - 0.5)) / side;
+            } else {
+                xy[2 * i] = cvt_rng_uniform(&r), xy[2 * i + 1] = cvt_rng_uniform(&r);
+            }
+        }
+        const size_t m = along ? side * side : n;
+        cvt_dt dt;
+        cvt_dt_init(&dt, linf ? CVT_NORM_LINF : CVT_NORM_L2, NULL);
+        CHECK_OK(cvt_dt_build(&dt, xy, m));
+        h_failing f;
+        h_failing_init(&f, -1);
+        cvt_allocator a = {h_fail_alloc, h_fail_realloc, h_fail_free, &f};
+        cvt_cells c;
+        cvt_cells_init(&c, &a);
+        CHECK_OK(cvt_cells_set_threads(&c, 3));
+        CHECK_OK(cvt_cells_build(&dt, &dom, &c));
+        long first = atomic_load(&f.calls);
+        CHECK_OK(cvt_cells_build(&dt, &dom, &c));
+        long second = atomic_load(&f.calls) - first;
+        CHECK_OK(cvt_cells_build(&dt, &dom, &c));
+        long third = atomic_load(&f.calls) - first - second;
+        CHECK_MSG(second == 0 && third == 0, "%s, %s: %ld allocations in the second build, %ld "
+                  "in the third (%ld in the first)", linf ? "L-inf" : "L2",
+                  along ? "numbered along rows" : "numbered at random", second, third, first);
+        cvt_cells_free(&c);
+        cvt_dt_free(&dt);
+    }
+    cvt_domain_free(&dom);
+    free(xy);
+}
+
 int main(void)
 {
     RUN(test_bisector);
@@ -1352,5 +1405,6 @@ int main(void)
     RUN(test_check_squares);
     RUN(test_cells_threads);
     RUN(test_cells_threads_nomem);
+    RUN(test_cells_threads_settle);
     return harness_summary("test_cells_linf");
 }
