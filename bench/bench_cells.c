@@ -20,8 +20,9 @@
  * A second table builds the cells on threads (cvt_cells_set_threads: the
  * thread count BENCH_THREADS, default one a processor) against one thread,
  * in wall seconds (threads have no one CPU clock), with the triangulation
- * of the same norm timed in the same run: the medians of RUNS builds,
- * alternating.  Its ratio is the one a Lloyd run with --cell-threads sees.
+ * of the same norm timed in the same run: the medians of ROUNDS builds,
+ * alternating (more of them: wall time on a shared machine moves more
+ * than one thread's CPU time).  Its ratio is the one a Lloyd run with --cell-threads sees.
  * Prints a markdown section.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -33,7 +34,7 @@
 
 #include "cvt_cells.h"
 
-enum { RUNS = 3 };
+enum { RUNS = 3, ROUNDS = 7 };
 
 #define TARGET_DT_RATIO 1.3    /* L-inf triangulation / L2 triangulation */
 #define TARGET_CELLS_RATIO 0.5 /* cells / triangulation, each norm */
@@ -124,19 +125,19 @@ typedef struct wall_timing {
     int ok;
 } wall_timing;
 
-/* RUNS rounds of: the triangulation, its cells on one thread, on k. */
+/* ROUNDS rounds of: the triangulation, its cells on one thread, on k. */
 static wall_timing measure_threads(cvt_norm norm, const double *xy, size_t n,
                                    const cvt_domain *dom, int k)
 {
     wall_timing t = {0, 0, 0, 1};
-    double tdt[RUNS], t1[RUNS], tk[RUNS];
+    double tdt[ROUNDS], t1[ROUNDS], tk[ROUNDS];
     cvt_dt dt;
     cvt_cells one, many;
     cvt_dt_init(&dt, norm, NULL);
     cvt_cells_init(&one, NULL);
     cvt_cells_init(&many, NULL);
     if (cvt_cells_set_threads(&many, k) != CVT_OK) t.ok = 0;
-    for (int r = 0; r < RUNS && t.ok; r++) {
+    for (int r = 0; r < ROUNDS && t.ok; r++) {
         double a = cvt_now();
         cvt_status s = cvt_dt_build(&dt, xy, n);
         double b = cvt_now();
@@ -150,7 +151,7 @@ static wall_timing measure_threads(cvt_norm norm, const double *xy, size_t n,
         }
         tdt[r] = b - a, t1[r] = c - b, tk[r] = d - c;
     }
-    if (t.ok) t.dt = median(tdt, RUNS), t.one = median(t1, RUNS), t.many = median(tk, RUNS);
+    if (t.ok) t.dt = median(tdt, ROUNDS), t.one = median(t1, ROUNDS), t.many = median(tk, ROUNDS);
     cvt_cells_free(&one);
     cvt_cells_free(&many);
     cvt_dt_free(&dt);
@@ -207,7 +208,7 @@ int main(void)
     printf("Median of %d rounds (triangulation, its cells on 1 thread, on %d), wall seconds; "
            "the cells are the same on any number of threads.  us/cell: the cells' wall time a "
            "cell; cells / dt: over the same norm's triangulation, timed in the same round "
-           "(target <= %.1f).\n\n", RUNS, k, TARGET_CELLS_RATIO);
+           "(target <= %.1f).\n\n", ROUNDS, k, TARGET_CELLS_RATIO);
     printf("| points | n | norm | dt us/pt | cells us/cell, 1 thread | %d threads | speedup "
            "| cells / dt, 1 thread | %d threads |\n", k, k);
     printf("|---|---:|---|---:|---:|---:|---:|---:|---:|\n");
