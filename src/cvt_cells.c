@@ -141,6 +141,19 @@ cvt_status cvt_cells_thread_room(const cvt_cells *c, cvt_cells *own, size_t all)
     return CVT_OK;
 }
 
+cvt_status cvt_cells_share_room(const cvt_cells *c, cvt_cells *own, size_t all, size_t piece_room)
+{
+    size_t share = 2 * (all / (size_t)c->threads) + 2 * piece_room;
+    if (share < 4 * piece_room) share = 4 * piece_room;
+    if (share > all) share = all;
+    if (own->cap_v >= share) return CVT_OK;
+    size_t c1 = own->cap_v, c2 = own->cap_v;
+    CVT_TRY(grow_exact(own->alloc, (void **)&own->vx, &c1, share, sizeof(double)));
+    CVT_TRY(grow_exact(own->alloc, (void **)&own->vy, &c2, share, sizeof(double)));
+    own->cap_v = c1 < c2 ? c1 : c2;
+    return CVT_OK;
+}
+
 cvt_status cvt_cells_output_room(cvt_cells *c, size_t need, size_t all)
 {
     if (need <= c->cap_v) return CVT_OK;
@@ -708,6 +721,7 @@ typedef struct crew {
     size_t nd;               /* the domain's vertices */
     int threads, shift;
     size_t piece;            /* generators a piece, 2^shift */
+    size_t room;             /* vertices a piece of cells is taken to need at most */
     int scattered;           /* numbered at random: fill_scattered's way */
     /* the pieces: who[k] made piece k, at lo[k] .. hi[k] of its arrays,
      * going to off[k] of the output (numbered at random: who and lo for
@@ -800,7 +814,10 @@ static void job_cells(void *arg, int w)
     cvt_status st = CVT_OK; /* own's room was made first (cvt_cells_thread_room) */
     /* counters in this thread's own variables (the crew's share lines) */
     size_t cur = 0, made = 0;
-    for (size_t k; st == CVT_OK && (k = cvt_pieces_next_end(&K->P, w == 0)) < K->P.count;) {
+    /* a thread past the first takes no piece its room left might not
+     * hold (cvt_cells_share_room); the caller's thread makes the rest */
+    for (size_t k; st == CVT_OK && (w == 0 || cur + K->room <= own->cap_v) &&
+                   (k = cvt_pieces_next_end(&K->P, w == 0)) < K->P.count;) {
         size_t i0 = k << K->shift, i1 = i0 + K->piece < n ? i0 + K->piece : n;
         K->who[k] = (size_t)w, K->lo[k] = cur;
         st = cells_range(K->dt, K->dom, c, own, K->tol, i0, i1, c->start, &cur, &made);
@@ -846,7 +863,10 @@ static void job_merge(void *arg, int w)
     for (int q = 0; q < K->threads; q++) part[q] = (const unsigned char *)c->work[q].tstart;
     size_t cur = 0, made = 0;
     cvt_status st = CVT_OK;
-    for (size_t k; st == CVT_OK && (k = cvt_pieces_next(&K->P)) < K->P.count;) {
+    /* as in job_cells: the caller's thread makes what the others' rooms
+     * might not hold */
+    for (size_t k; st == CVT_OK && (w == 0 || cur + K->room <= own->cap_v) &&
+                   (k = cvt_pieces_next(&K->P)) < K->P.count;) {
         const size_t i0 = k << K->shift, i1 = i0 + K->piece < n ? i0 + K->piece : n;
         K->who[k] = (size_t)w, K->lo[k] = cur;
         size_t sum = 0;
@@ -983,7 +1003,9 @@ static cvt_status build_threaded(crew *K)
             if (cw > own->cap_ts)
                 CVT_TRY(cvt_grow(own->alloc, (void **)&own->tstart, &own->cap_ts, cw, sizeof(cvt_idx)));
         }
-        for (int w = 0; w < K->threads; w++) CVT_TRY(cvt_cells_thread_room(c, &c->work[w], 6 * n + 64));
+        CVT_TRY(cvt_cells_thread_room(c, &c->work[0], 6 * n + 64));
+        for (int w = 1; w < K->threads; w++)
+            CVT_TRY(cvt_cells_share_room(c, &c->work[w], 6 * n + 64, K->room));
         CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, blocks, job_count, K));
         CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_merge, K));
         for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w];
@@ -1002,8 +1024,9 @@ static cvt_status build_threaded(crew *K)
         return cvt_cells_even_scratch(c);
     }
     CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, blocks, job_cc, K));
-    for (int w = 0; w < K->threads; w++)
-        CVT_TRY(cvt_cells_thread_room(c, w ? &c->work[w] : c, 6 * n + 64));
+    CVT_TRY(cvt_cells_thread_room(c, c, 6 * n + 64));
+    for (int w = 1; w < K->threads; w++)
+        CVT_TRY(cvt_cells_share_room(c, &c->work[w], 6 * n + 64, K->room));
     CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, pieces, job_cells, K));
     CVT_TRY(cvt_cells_even_scratch(c));
     for (int w = 0; w < K->threads; w++) c->n_clipped += K->made[w];
@@ -1032,6 +1055,7 @@ static cvt_status build_l2(const cvt_dt *dt, const cvt_domain *dom, cvt_cells *c
         memset(&K, 0, sizeof K);
         K.c = c, K.dt = dt, K.dom = dom, K.tol = tol, K.nd = nd;
         K.threads = c->threads, K.shift = cvt_pieces_shift(n), K.piece = (size_t)1 << K.shift;
+        K.room = 12 * K.piece + 64; /* about 6 vertices a cell */
         return build_threaded(&K);
     }
     if (!coherent(dt->xy, n)) return fill_scattered(dt, dom, c, tol, nd);

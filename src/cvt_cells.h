@@ -95,13 +95,19 @@ cvt_status cvt_cells_reserve_scratch(cvt_cells *c, size_t m);
 /* Internal, for the threaded builds (called in the calling thread).  Which
  * thread takes which pieces changes from build to build, so nothing a
  * thread sizes may depend on it, or its arrays could grow inside a Lloyd
- * loop: cvt_cells_thread_room sizes thread arrays own (c->work[w], or c)
- * for all of a build's vertices (at least all, and as many as c's output
- * holds), and cvt_cells_even_scratch, after a build, grows every thread's
- * scratch (polygons, fan, flags) to the largest any thread has, so the
- * next build finds in every thread the room one of them needed: growth
- * then follows what the cells need, as on one thread. */
+ * loop: cvt_cells_thread_room sizes the caller's thread's arrays own
+ * (c->work[0], or c) for all of a build's vertices (at least all, and as
+ * many as c's output holds); cvt_cells_share_room sizes another thread's
+ * to a share of all, twice its even part plus two pieces (piece_room
+ * vertices each, at least four pieces, at most all): such a thread takes
+ * no more pieces once its room left might not hold one, and the caller's
+ * thread makes the rest, so memory does not grow with the threads.
+ * cvt_cells_even_scratch, after a build, grows every thread's scratch
+ * (polygons, fan, flags) to the largest any thread has, so the next build
+ * finds in every thread the room one of them needed: growth then follows
+ * what the cells need, as on one thread. */
 cvt_status cvt_cells_thread_room(const cvt_cells *c, cvt_cells *own, size_t all);
+cvt_status cvt_cells_share_room(const cvt_cells *c, cvt_cells *own, size_t all, size_t piece_room);
 cvt_status cvt_cells_even_scratch(cvt_cells *c);
 /* For the output that the threads' pieces are joined or gathered into:
  * room for need vertices (contents kept), grown when it must to exactly

@@ -2579,6 +2579,7 @@ typedef struct crew {
     int threads;
     size_t piece;            /* generators a piece of the cells, 2^shift */
     int shift;               /* (cvt_pieces_shift) */
+    size_t room;             /* vertices a piece of cells is taken to need at most */
     /* the current phase's pieces; the cells' from both ends: thread 0
      * takes them from the front (into the output itself, when joined),
      * the others from the back */
@@ -2647,7 +2648,11 @@ static void job_cells(void *arg, int w)
     /* counters in this thread's own variables (the crew's are on shared
      * cache lines) */
     size_t cur = 0, made = 0;
-    for (size_t k; (k = cvt_pieces_next_end(&K->P, w == 0)) < K->P.count;) {
+    /* a thread past the first (room for a share, cvt_cells_share_room)
+     * takes no piece its room left might not hold; the caller's thread
+     * makes the rest */
+    for (size_t k; (w == 0 || cur + K->room <= b->c->cap_v) &&
+                   (k = cvt_pieces_next_end(&K->P, w == 0)) < K->P.count;) {
         size_t i0 = k * K->piece, i1 = piece_end(K, k, n);
         K->who[k] = (size_t)w, K->lo[k] = cur;
         st = cells_range(b, i0, i1, K->c->start, &cur, &made);
@@ -2823,8 +2828,11 @@ static cvt_status build_threaded(builder *B, crew *K, int join)
         cvt_cells *own = w || !join ? &c->work[w] : c;
         K->W[w].c = own;
         K->W[w].marks_ready = 0;
-        CVT_TRY(cvt_cells_thread_room(c, own, 16 * n + 64));
-        if (!w) continue;
+        if (!w) {
+            CVT_TRY(cvt_cells_thread_room(c, own, 16 * n + 64));
+            continue;
+        }
+        CVT_TRY(cvt_cells_share_room(c, own, 16 * n + 64, K->room));
         /* a thread past the first has marks of its own (cleared when a
          * flood first needs them), made here whether it floods or not */
         if ((marks + 1) / 2 > own->cap_cc)
@@ -3064,6 +3072,9 @@ cvt_status cvt_cells_build_linf(const cvt_dt *dt, const cvt_domain *dom, cvt_cel
         memset(&crew0, 0, sizeof crew0);
         crew0.c = c, crew0.W = W, crew0.threads = c->threads, crew0.shift = cvt_pieces_shift(n);
         crew0.piece = (size_t)1 << crew0.shift;
+        /* about 14 vertices a cell; a piece that needs more than this
+         * grows its thread's arrays */
+        crew0.room = 24 * crew0.piece + 64;
         K = &crew0;
     }
     if (numbered_along_curve(dt->xy, n)) return build_in_order(dt, dom, c, K, 1);

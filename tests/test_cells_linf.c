@@ -1343,7 +1343,10 @@ static void test_cells_threads_nomem(void)
  * generators numbered along a curve (joined in place).  The gathered
  * output once grew by half again, past the threads' own arrays, which
  * then grew to match in the second build (and allocated in a Lloyd
- * run's second iteration). */
+ * run's second iteration).  The threads past the first hold a share of
+ * the output, not all of it (cvt_cells_share_room): on 6 threads their
+ * vertex arrays together hold at most 2.5 times the output's room, where
+ * each once held all of it.  The cells are those of one thread. */
 static void test_cells_threads_settle(void)
 {
     const size_t n = 30000;
@@ -1351,8 +1354,8 @@ static void test_cells_threads_settle(void)
     cvt_domain dom;
     cvt_domain_init(&dom, NULL);
     CHECK_OK(cvt_domain_box(&dom, 0, 0, 1, 1));
-    for (int job = 0; job < 4; job++) {
-        const int linf = job & 1, along = job >> 1;
+    for (int job = 0; job < 8; job++) {
+        const int linf = job & 1, along = (job >> 1) & 1, threads = job & 4 ? 6 : 3;
         cvt_rng r;
         cvt_rng_seed(&r, 77);
         const size_t side = 173; /* side * side <= n: the rest uniform */
@@ -1365,25 +1368,36 @@ static void test_cells_threads_settle(void)
             }
         }
         const size_t m = along ? side * side : n;
+        char name[96];
+        snprintf(name, sizeof name, "%s, %s, %d threads", linf ? "L-inf" : "L2",
+                 along ? "numbered along rows" : "numbered at random", threads);
         cvt_dt dt;
         cvt_dt_init(&dt, linf ? CVT_NORM_LINF : CVT_NORM_L2, NULL);
         CHECK_OK(cvt_dt_build(&dt, xy, m));
+        cvt_cells one;
+        cvt_cells_init(&one, NULL);
+        CHECK_OK(cvt_cells_build(&dt, &dom, &one));
         h_failing f;
         h_failing_init(&f, -1);
         cvt_allocator a = {h_fail_alloc, h_fail_realloc, h_fail_free, &f};
         cvt_cells c;
         cvt_cells_init(&c, &a);
-        CHECK_OK(cvt_cells_set_threads(&c, 3));
+        CHECK_OK(cvt_cells_set_threads(&c, threads));
         CHECK_OK(cvt_cells_build(&dt, &dom, &c));
         long first = atomic_load(&f.calls);
         CHECK_OK(cvt_cells_build(&dt, &dom, &c));
         long second = atomic_load(&f.calls) - first;
         CHECK_OK(cvt_cells_build(&dt, &dom, &c));
         long third = atomic_load(&f.calls) - first - second;
-        CHECK_MSG(second == 0 && third == 0, "%s, %s: %ld allocations in the second build, %ld "
-                  "in the third (%ld in the first)", linf ? "L-inf" : "L2",
-                  along ? "numbered along rows" : "numbered at random", second, third, first);
+        CHECK_MSG(second == 0 && third == 0, "%s: %ld allocations in the second build, %ld in "
+                  "the third (%ld in the first)", name, second, third, first);
+        CHECK_MSG(same_cells(&one, &c, m), "%s: not the cells of one thread", name);
+        size_t held = 0;
+        for (int w = 1; w < threads; w++) held += c.work[w].cap_v;
+        CHECK_MSG(2 * held <= 5 * c.cap_v, "%s: the threads past the first hold %zu vertices, "
+                  "the output %zu", name, held, c.cap_v);
         cvt_cells_free(&c);
+        cvt_cells_free(&one);
         cvt_dt_free(&dt);
     }
     cvt_domain_free(&dom);
