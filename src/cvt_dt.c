@@ -2684,19 +2684,40 @@ static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
     cvt_idx doubt[LINF_DOUBT];
     size_t nd = 0;
     int open = 0;
-    while (ss.work && fs->budget && ss.effort && !ss.spent) {
-        cvt_idx t = dt->stack[--ss.work];
-        fs->nflip[t] &= (uint8_t)~LINF_CAND;
-        double cost;
-        CVT_TRY(linf_cost(dt, &ss, t, &cost));
-        int kept = 0;
-        for (int i = 0; i < 3 && cost > 0 && !kept; i++)
-            CVT_TRY(linf_move(dt, &ss, t, i, 0.0, 0.0, LINF_DEPTH, &kept));
-        if (cost > 0 && !kept) CVT_TRY(linf_force(dt, &ss, t, &kept));
-        const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
-        if (cost > 0 && !kept && !(ss.hull[v[0]] | ss.hull[v[1]] | ss.hull[v[2]])) {
-            if (nd < LINF_DOUBT) doubt[nd++] = t;
-            else open = 1;
+    for (int look = 0; look < 2; look++) {
+        if (look == 1) {
+            /* a second look, when the first ended with nothing left: every
+             * interior triangle a flip made is searched (the flips test
+             * only the edges they touch, and a triangle none of whose
+             * apexes is in its square can still hold a point: on 2 of 300
+             * sets of points on the two diagonals, moved by 1e-12, such
+             * triangles stayed); one found bad goes on the list.  Flips
+             * are few but on sets of shared coordinates: no measurable
+             * cost on uniform points, lines or integer grids */
+            if (ss.work || !fs->budget || !ss.effort || ss.spent) break;
+            for (size_t t = 0; t < nt && !ss.spent; t++) {
+                const cvt_idx *v = dt->tri_v + 3 * t;
+                if (!(fs->nflip[t] & LINF_COUNT) || (ss.hull[v[0]] | ss.hull[v[1]] | ss.hull[v[2]]))
+                    continue;
+                double cost;
+                CVT_TRY(linf_cost(dt, &ss, (cvt_idx)t, &cost));
+                if (cost > 0) CVT_TRY(linf_candidate(dt, &ss, (cvt_idx)t));
+            }
+        }
+        while (ss.work && fs->budget && ss.effort && !ss.spent) {
+            cvt_idx t = dt->stack[--ss.work];
+            fs->nflip[t] &= (uint8_t)~LINF_CAND;
+            double cost;
+            CVT_TRY(linf_cost(dt, &ss, t, &cost));
+            int kept = 0;
+            for (int i = 0; i < 3 && cost > 0 && !kept; i++)
+                CVT_TRY(linf_move(dt, &ss, t, i, 0.0, 0.0, LINF_DEPTH, &kept));
+            if (cost > 0 && !kept) CVT_TRY(linf_force(dt, &ss, t, &kept));
+            const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
+            if (cost > 0 && !kept && !(ss.hull[v[0]] | ss.hull[v[1]] | ss.hull[v[2]])) {
+                if (nd < LINF_DOUBT) doubt[nd++] = t;
+                else open = 1;
+            }
         }
     }
     for (size_t k = 0; k < ss.work; k++) fs->nflip[dt->stack[k]] &= (uint8_t)~LINF_CAND;

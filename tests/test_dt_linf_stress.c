@@ -368,6 +368,50 @@ static void test_gridlines_hull(void)
         }
 }
 
+/* Points on the two diagonals y = x and y = 1 - x, each x then moved by
+ * up to 5e-13: near-ties (|dx| against |dy|) everywhere, and long
+ * slivers across the empty triangles between the diagonals and the hull.
+ * A fuzz of 300 such sets found 5 that kept triangles holding a point,
+ * 25 in all, none said so; the flipped triangles had not been searched
+ * (cvt_dt.c, linf_settle's second look).  Now 3 triangles stay, in 2 of
+ * these sets, and the build says so; none of the others must keep one
+ * and be silent.  (A triangle touching the hull is left out here: it may
+ * be unavoidable, cvt_dt_check_squares.) */
+static void test_diagonals(void)
+{
+    const int seeds[] = {17, 80, 185, 200, 205, 3, 31, 99};
+    size_t kept = 0, said = 0;
+    for (size_t k = 0; k < sizeof seeds / sizeof *seeds; k++) {
+        const int seed = seeds[k];
+        size_t n = 1000 + (size_t)(seed * 37 % 3000);
+        double *xy = malloc(2 * n * sizeof *xy);
+        cvt_rng r;
+        cvt_rng_seed(&r, (uint64_t)seed * 100 + 4);
+        for (size_t i = 0; i < n; i++) {
+            double t = cvt_rng_uniform(&r);
+            double y = cvt_rng_next(&r) % 2 ? t : 1 - t;
+            xy[2 * i] = t + 1e-12 * (cvt_rng_uniform(&r) - 0.5), xy[2 * i + 1] = y;
+        }
+        char name[64];
+        snprintf(name, sizeof name, "diagonals seed %d (%zu points)", seed, n);
+        cvt_dt dt;
+        cvt_dt_init(&dt, CVT_NORM_LINF, NULL);
+        CHECK_OK(cvt_dt_build(&dt, xy, n));
+        char why[256] = "";
+        CHECK_MSG(cvt_dt_check(&dt, why, sizeof why) == CVT_OK, "%s: %s", name, why);
+        size_t held = 0, on_hull = 0, bad = holding(&dt, name, xy, n);
+        CHECK_OK(cvt_dt_check_squares(&dt, &held, &on_hull, why, sizeof why));
+        CHECK_MSG(held == bad, "%s: the check finds %zu, the brute force %zu", name, held, bad);
+        CHECK_MSG(held == on_hull || dt.stats.linf_unsettled, "%s: %zu triangles off the hull "
+                  "hold a point and the build does not say so", name, held - on_hull);
+        kept += held - on_hull, said += dt.stats.linf_unsettled;
+        cvt_dt_free(&dt);
+        free(xy);
+    }
+    fprintf(stderr, "  %zu triangles off the hull hold a point; %zu builds say they stopped short\n",
+            kept, said);
+}
+
 static void test_ten_lines(void) { ten_lines(50000, 1); }
 
 /* A rebuild of points on ten vertical lines, moved along their lines (x
@@ -417,6 +461,7 @@ int main(void)
     RUN(test_gridlines_63);
     RUN(test_unsettled);
     RUN(test_gridlines_hull);
+    RUN(test_diagonals);
     RUN(test_ten_lines);
     RUN(test_ten_lines_rebuild);
     RUN(test_ten_lines_1e5);
