@@ -2716,20 +2716,20 @@ static cvt_status linf_settle(cvt_dt *dt, linf_flip_state *fs)
             const cvt_idx *v = dt->tri_v + 3 * (size_t)t;
             if (cost > 0 && !kept && !(ss.hull[v[0]] | ss.hull[v[1]] | ss.hull[v[2]])) {
                 if (nd < LINF_DOUBT) doubt[nd++] = t;
-                else open = 1;
+                else open = 2;
             }
         }
     }
     for (size_t k = 0; k < ss.work; k++) fs->nflip[dt->stack[k]] &= (uint8_t)~LINF_CAND;
-    /* a bound reached: work left, or a move cut short (its triangle is
-     * not known to be good) */
-    open |= ss.work != 0 || !fs->budget || !ss.effort || ss.spent;
+    /* a bound reached (1): work left, or a move cut short (its triangle
+     * is not known to be good); else a triangle it could not fix (2) */
+    if (ss.work != 0 || !fs->budget || !ss.effort || ss.spent) open = 1;
     for (size_t k = 0; k < nd && !open; k++) {
         const cvt_idx *v = dt->tri_v + 3 * (size_t)doubt[k];
         if (ss.hull[v[0]] | ss.hull[v[1]] | ss.hull[v[2]]) continue; /* the slot was reused */
         double cost;
         CVT_TRY(linf_cost(dt, &ss, doubt[k], &cost));
-        open = cost > 0 || ss.spent;
+        open = ss.spent ? 1 : cost > 0 ? 2 : 0;
     }
     dt->stats.linf_unsettled = open;
     return CVT_OK;

@@ -47,13 +47,16 @@ typedef struct cvt_dt_stats {
     size_t n_reinserted;  /* vertices the last rebuild took out and put back */
     double t_sort, t_insert, t_repair; /* seconds, last build or rebuild */
     /* L-inf: 1 when the settling pass (cvt_dt.c, linf_settle) stopped on a
-     * work bound with triangles still to look at, or left one it had found
-     * with a point strictly inside its square (one touching the hull aside:
-     * it may be unavoidable, see cvt_dt_check_squares): the triangulation
-     * may then hold such triangles, which cvt_dt_check_squares finds.  0 when no pass
+     * work bound with triangles still to look at, 2 when it left one it had
+     * found with a point strictly inside its square and could not fix (one
+     * touching the hull aside: it may be unavoidable, see
+     * cvt_dt_check_squares): the triangulation may then hold such
+     * triangles, which cvt_dt_check_squares finds.  0 when no pass
      * left one it knows of; that is no proof either (a triangle no pass
      * flagged is never searched), and the exact answer is again
-     * cvt_dt_check_squares'.  No tested set has come near the bounds. */
+     * cvt_dt_check_squares'.  No tested set has come near the bounds; the
+     * sets that keep such triangles (points on 45-degree lines moved by
+     * about 1e-12, tests/test_dt_linf_stress.c) all say so. */
     int linf_unsettled;
     cvt_pred_counts pred;
 } cvt_dt_stats;

@@ -272,7 +272,8 @@ static void print_dt_stats(const cvt_dt *dt, double t_read)
             (unsigned long long)s->pred.incircle_sos, (unsigned long long)s->pred.insquare,
             (unsigned long long)s->pred.insquare_ties, t_read, s->t_sort, s->t_insert,
             dt->norm != CVT_NORM_LINF ? ""
-            : s->linf_unsettled      ? "settling: stopped on its work bound, work left\n"
+            : s->linf_unsettled == 1 ? "settling: stopped on its work bound, work left\n"
+            : s->linf_unsettled      ? "settling: done, but a triangle holding a point is left\n"
                                      : "settling: done, nothing left that it knows of\n");
 }
 
@@ -353,12 +354,16 @@ static int cmd_triangulate(int argc, char **argv)
     cvt_status s = cvt_dt_build(&dt, xy, n);
     if (s != CVT_OK) die(s == CVT_ERR_INPUT || s == CVT_ERR_DEGENERATE ? 1 : 2, "%s: %s",
                          o.in ? o.in : "random points", dt_error(s));
-    if (dt.stats.linf_unsettled)
+    if (dt.stats.linf_unsettled == 1)
         fprintf(stderr,
                 "%s: warning: the L-inf settling pass stopped on its work bound with work left:\n"
                 "  some triangle's square may hold a point (--check finds them; --linf-effort X\n"
                 "  with X > %g works harder)\n",
                 prog, o.effort > 0 ? o.effort : 1.0);
+    else if (dt.stats.linf_unsettled)
+        fprintf(stderr,
+                "%s: warning: the L-inf settling pass left a triangle whose square holds a point\n"
+                "  and that it could not fix (--check finds them all)\n", prog);
     if (o.check) {
         char why[512];
         if (cvt_dt_check(&dt, why, sizeof why) != CVT_OK) die(2, "check failed: %s", why);
@@ -576,8 +581,10 @@ static void write_run_output(const char *out, size_t n, const double *xy, const 
     cvt_io_error e;
     cvt_status s;
     if ((!strcmp(fmt, "msh") || !strcmp(fmt, "vtk")) && dt->stats.linf_unsettled)
-        fprintf(stderr, "%s: warning: the L-inf settling pass stopped on its work bound: some "
-                "triangle's square in %s may hold a point\n", prog, out);
+        fprintf(stderr, "%s: warning: the L-inf settling pass %s: some triangle's square in %s "
+                "may hold a point\n", prog,
+                dt->stats.linf_unsettled == 1 ? "stopped on its work bound"
+                                              : "left a triangle it could not fix", out);
     if (!strcmp(fmt, "msh")) {
         s = cvt_io_write_msh(out, n, xy, dt->n_tri, dt->tri_v, 0, NULL, &e);
     } else if (!strcmp(fmt, "vtk")) {

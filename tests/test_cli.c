@@ -135,8 +135,29 @@ static void put_gridlines(const char *name)
     fclose(f);
 }
 
+/* Points on the two diagonals moved by up to 5e-13, the set of
+ * test_dt_linf_stress.c's test_diagonals with seed 185, whose L-inf build
+ * keeps triangles holding a point that the settling pass could not fix. */
+static void put_diagonals(const char *name)
+{
+    const int seed = 185;
+    const size_t n = 1000 + (size_t)(seed * 37 % 3000);
+    cvt_rng r;
+    cvt_rng_seed(&r, (uint64_t)seed * 100 + 4);
+    char p[512];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    FILE *f = fopen(p, "w");
+    for (size_t i = 0; i < n; i++) {
+        double t = cvt_rng_uniform(&r);
+        double y = cvt_rng_next(&r) % 2 ? t : 1 - t;
+        fprintf(f, "%.17g %.17g\n", t + 1e-12 * (cvt_rng_uniform(&r) - 0.5), y);
+    }
+    fclose(f);
+}
+
 /* The L-inf settling pass stopped by its bounds says so, and --check then
- * fails; with the default bounds neither. */
+ * fails; with the default bounds neither.  A triangle it could not fix is
+ * said too. */
 static void test_linf_effort(void)
 {
     put_gridlines("lines.xy");
@@ -151,6 +172,10 @@ static void test_linf_effort(void)
     EXPECT_FAIL(1, "--linf-effort 0: give a number in (0, 1e6]",
                 "triangulate --norm linf --linf-effort 0 lines.xy");
     EXPECT_FAIL(1, "--linf-effort", "triangulate --norm linf --linf-effort lots lines.xy");
+    put_diagonals("diag.xy");
+    CHECK(run("triangulate --norm linf -o diag.tri diag.xy") == 0 && exists("diag.tri"));
+    CHECK_MSG(strstr(err_text, "left a triangle whose square holds a point") != NULL, "%s", err_text);
+    EXPECT_FAIL(2, "squares hold a point", "triangulate --norm linf --check diag.xy");
 }
 
 static void test_bad_points(void)

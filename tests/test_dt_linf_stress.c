@@ -300,7 +300,7 @@ static void test_gridlines_63(void)
 
 /* The same set with the settling pass's bounds cut (cvt_dt.linf_effort):
  * it stops with triangles holding a point, and must say so
- * (stats.linf_unsettled); the exact check (cvt_dt_check_squares) finds
+ * (stats.linf_unsettled, 1: a bound); the exact check (cvt_dt_check_squares) finds
  * the triangles the brute force does.  With the bounds raised it settles
  * as with the defaults. */
 static void test_unsettled(void)
@@ -324,7 +324,7 @@ static void test_unsettled(void)
         if (efforts[k] < 1) {
             CHECK_MSG(bad > 0, "effort %g: no triangle left holding a point (the set no longer "
                       "tests the flag)", efforts[k]);
-            CHECK_MSG(dt.stats.linf_unsettled, "effort %g: %zu triangles hold a point and the "
+            CHECK_MSG(dt.stats.linf_unsettled == 1, "effort %g: %zu triangles hold a point and the "
                       "build does not say so", efforts[k], bad);
         } else {
             CHECK(bad == 0 && !dt.stats.linf_unsettled);
@@ -404,7 +404,9 @@ static void test_diagonals(void)
         CHECK_MSG(held == bad, "%s: the check finds %zu, the brute force %zu", name, held, bad);
         CHECK_MSG(held == on_hull || dt.stats.linf_unsettled, "%s: %zu triangles off the hull "
                   "hold a point and the build does not say so", name, held - on_hull);
-        kept += held - on_hull, said += dt.stats.linf_unsettled;
+        /* these sets are far from the bounds: what stays is what no move fixed */
+        CHECK_MSG(dt.stats.linf_unsettled != 1, "%s: stopped on a bound", name);
+        kept += held - on_hull, said += dt.stats.linf_unsettled != 0;
         cvt_dt_free(&dt);
         free(xy);
     }
