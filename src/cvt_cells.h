@@ -59,6 +59,9 @@ typedef struct cvt_cells {
     size_t cap_parts;
     unsigned char *crew_mem; /* the L-inf build's per-thread state */
     size_t cap_crew_mem;
+    double *gbox;       /* L-inf, sets of ties everywhere: the grid's bucket
+                           and column boxes (see cvt_cells_linf.c) */
+    size_t cap_gbox;
 } cvt_cells;
 
 void cvt_cells_init(cvt_cells *c, const cvt_allocator *a);

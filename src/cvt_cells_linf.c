@@ -829,6 +829,10 @@ typedef struct grid {
     double x0, y0, ix, iy;
     const cvt_idx *start, *id;
     const double *xy;
+    /* NULL, or (grid_boxes) the box of each bucket's points, bb[4k ..
+     * 4k + 3] = x min, x max, y min, y max (an empty one +inf, -inf, +inf,
+     * -inf), and of each column's, cb[2x], cb[2x + 1] = x min, x max */
+    const double *bb, *cb;
 } grid;
 
 static inline size_t bucket_x(const grid *gr, double x)
@@ -976,6 +980,33 @@ static cvt_status build_grid(builder *B, uint32_t **count, int fill)
     }
     for (size_t b = nbk; b > 0; b--) st[b] = st[b - 1];
     st[0] = 0;
+    return CVT_OK;
+}
+
+/* The boxes of the grid's buckets and columns (grid.bb, grid.cb), in
+ * c->gbox, for cell_of's scan of large boxes (scan_boxes).  Made when the
+ * certificate gives up (ties everywhere: points on lines, lattices),
+ * where such boxes come. */
+static cvt_status grid_boxes(builder *B)
+{
+    grid *gr = &B->gr;
+    cvt_cells *c = B->c;
+    const size_t nbk = gr->nx * gr->ny, need = 4 * nbk + 2 * gr->nx;
+    if (need > c->cap_gbox) CVT_TRY(cvt_grow(c->alloc, (void **)&c->gbox, &c->cap_gbox, need, sizeof(double)));
+    double *bb = c->gbox, *cb = bb + 4 * nbk;
+    for (size_t x = 0; x < gr->nx; x++) cb[2 * x] = INFINITY, cb[2 * x + 1] = -INFINITY;
+    for (size_t k = 0; k < nbk; k++) {
+        double xl = INFINITY, xh = -INFINITY, yl = INFINITY, yh = -INFINITY;
+        for (size_t q = gr->start[k]; q < gr->start[k + 1]; q++) {
+            const double x = gr->xy[2 * q], y = gr->xy[2 * q + 1];
+            xl = x < xl ? x : xl, xh = x > xh ? x : xh;
+            yl = y < yl ? y : yl, yh = y > yh ? y : yh;
+        }
+        bb[4 * k] = xl, bb[4 * k + 1] = xh, bb[4 * k + 2] = yl, bb[4 * k + 3] = yh;
+        double *col = cb + 2 * (k % gr->nx);
+        col[0] = xl < col[0] ? xl : col[0], col[1] = xh > col[1] ? xh : col[1];
+    }
+    gr->bb = bb, gr->cb = cb;
     return CVT_OK;
 }
 
@@ -2280,6 +2311,70 @@ static inline cvt_status candidate(builder *B, poly *a, poly *b, const double *g
     return CVT_OK;
 }
 
+/* 1 when every point of the box [x0, x1] x [y0, y1] (relative to the
+ * generator, each side the rounded difference of a point's coordinate and
+ * the generator's, so a point's own differences lie inside it) passes
+ * cannot_reach with the octagon o: all of them on one side beyond the
+ * reach there, or all on the generator's own vertical or horizontal line
+ * beyond the reach along it (the aligned rule).  Differences are rounded
+ * monotonically, so each point's test follows from the box's. */
+static inline int box_cannot_reach(const octagon *o, double x0, double x1, double y0, double y1,
+                                   double tol)
+{
+    const double *s = o->s, t2 = 2 * tol;
+#define MAX2(a, b) ((a) > (b) ? (a) : (b))
+#define MAX4(a, b, c, d) MAX2(MAX2(a, b), MAX2(c, d))
+    if ((x0 > 0 && x0 + t2 >= MAX4(2 * s[0], s[4], s[5], 0.0)) ||
+        (x1 < 0 && t2 - x1 >= MAX4(2 * s[1], s[6], s[7], 0.0)) ||
+        (y0 > 0 && y0 + t2 >= MAX4(2 * s[2], s[4], s[6], 0.0)) ||
+        (y1 < 0 && t2 - y1 >= MAX4(2 * s[3], s[5], s[7], 0.0)))
+        return 1;
+#undef MAX4
+#undef MAX2
+    if (x0 == 0 && x1 == 0) return (y0 > 0 && y0 + t2 >= 2 * s[2]) || (y1 < 0 && t2 - y1 >= 2 * s[3]);
+    if (y0 == 0 && y1 == 0) return (x0 > 0 && x0 + t2 >= 2 * s[0]) || (x1 < 0 && t2 - x1 >= 2 * s[1]);
+    return 0;
+}
+
+/* cell_of's scan of a large box (buckets bx0..bx1 x by0..by1), with the
+ * grid's boxes: the columns at either end whose points all lie beyond the
+ * reach are left out, and so is every bucket whose points all do
+ * (box_cannot_reach, with the octagon of the moment); the other points go
+ * to candidate in the order of the plain scan.  A point left out would
+ * have passed cannot_reach there (the octagon only shrinks), so the cell
+ * is the same, bit for bit.  On points along lines, where every cell is a
+ * strip reaching the middle of the gap to the next line, the next lines'
+ * columns and the far buckets of the cell's own line go at once. */
+static cvt_status scan_boxes(builder *B, poly *a, poly *b, const double *g, size_t m, octagon *o,
+                             double box[4], size_t bx0, size_t bx1, size_t by0, size_t by1)
+{
+    const grid *gr = &B->gr;
+    const double tol = B->tol;
+    if (!B->oct_ok) octagon_of(a, o), B->oct_ok = 1;
+    while (bx1 > bx0) {
+        const double *col = gr->cb + 2 * bx1;
+        if (!(col[0] > col[1]) && !box_cannot_reach(o, col[0] - g[0], col[1] - g[0], -INFINITY, INFINITY, tol))
+            break;
+        bx1--;
+    }
+    while (bx0 < bx1) {
+        const double *col = gr->cb + 2 * bx0;
+        if (!(col[0] > col[1]) && !box_cannot_reach(o, col[0] - g[0], col[1] - g[0], -INFINITY, INFINITY, tol))
+            break;
+        bx0++;
+    }
+    for (size_t y = by0; y <= by1 && a->n; y++)
+        for (size_t x = bx0, k = y * gr->nx + bx0; x <= bx1 && a->n; x++, k++) {
+            size_t q = gr->start[k], q1 = gr->start[k + 1];
+            if (q == q1) continue;
+            const double *bb = gr->bb + 4 * k;
+            if (box_cannot_reach(o, bb[0] - g[0], bb[1] - g[0], bb[2] - g[1], bb[3] - g[1], tol))
+                continue;
+            for (; q < q1 && a->n; q++) CVT_TRY(candidate(B, a, b, g, q, m, o, box));
+        }
+    return CVT_OK;
+}
+
 /* The cell of generator i (stamp s: its place in the order cells are made,
  * plus one), appended to c->vx, c->vy at *cur.
  *
@@ -2388,6 +2483,8 @@ static cvt_status cell_of(builder *B, cvt_idx i, uint32_t s, size_t *cur, const 
     if (scan > GRID_MAX_SCAN && scan > GRID_CROWDED * (bx1 - bx0 + 1) * (by1 - by0 + 1)) {
         /* a cluster: the box's buckets hold many more points than the box */
         CVT_TRY(flood(B, i, s, seed, m, &a, &b, &o, box));
+    } else if (scan > GRID_MAX_SCAN && gr->bb) {
+        CVT_TRY(scan_boxes(B, &a, &b, g, m, &o, box, bx0, bx1, by0, by1));
     } else if (scan > GRID_MAX_SCAN) {
         /* a large box (points along lines with wide gaps, whose cells are
          * long strips): its buckets, one point after the other */
@@ -2546,9 +2643,9 @@ static cvt_status cells_range(builder *B, size_t i0, size_t i1, cvt_idx *start, 
  * about what the scans cost on a jittered grid, 7% less a cell in Lloyd
  * runs, 10% less on random points (whose rows of varying length the
  * scans mispredict). */
-static void states_serial(builder *B)
+static int states_serial(builder *B)
 {
-    if (certify(B)) return;
+    if (certify(B)) return 0;
     enum { TRI_AHEAD = 8 };
     const cvt_dt *dt = B->dt;
     const size_t nt = dt->n_tri;
@@ -2560,6 +2657,7 @@ static void states_serial(builder *B)
         if (B->tstate[t] != TRI_CERT) continue; /* scanned already */
         tri_square(B, (cvt_idx)t);
     }
+    return 1;
 }
 
 /* The threaded build (cvt_cells_set_threads).  Every phase that is made
@@ -2812,6 +2910,7 @@ static cvt_status build_threaded(builder *B, crew *K, int join)
     }
     if (certify_gives_up(B)) {
         CVT_TRY(cvt_pool_run_pieces(K->c->pool, &K->P, blocks, job_scan, K));
+        CVT_TRY(grid_boxes(B)); /* as in build_in_order */
     } else {
         if (B->nfail) certify_tables(B);
         for (int w = 0; w < K->threads; w++) K->W[w].nfail = B->nfail;
@@ -2828,6 +2927,7 @@ static cvt_status build_threaded(builder *B, crew *K, int join)
         cvt_cells *own = w || !join ? &c->work[w] : c;
         K->W[w].c = own;
         K->W[w].marks_ready = 0;
+        K->W[w].gr.bb = B->gr.bb, K->W[w].gr.cb = B->gr.cb;
         if (!w) {
             CVT_TRY(cvt_cells_thread_room(c, own, 16 * n + 64));
             continue;
@@ -2870,7 +2970,9 @@ static cvt_status build_in_order(const cvt_dt *dt, const cvt_domain *dom, cvt_ce
         return build_threaded(&B, K, join);
     }
     CVT_TRY(cvt_cells_reserve_vertices(c, 0, 16 * n + 64));
-    states_serial(&B);
+    /* ties everywhere (the certificate gave up): large boxes come, and
+     * scan_boxes wants the grid's boxes */
+    if (states_serial(&B)) CVT_TRY(grid_boxes(&B));
     size_t cur = 0, made = 0;
     CVT_TRY(cells_range(&B, 0, n, c->start, &cur, &made));
     c->start[n] = (cvt_idx)cur;

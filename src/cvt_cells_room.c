@@ -30,6 +30,7 @@ void cvt_cells_free(cvt_cells *c)
     cvt_free(a, c->tstart);
     cvt_free(a, c->parts);
     cvt_free(a, c->crew_mem);
+    cvt_free(a, c->gbox);
     cvt_cells_set_threads(c, 1);
     cvt_cells_init(c, a);
 }

@@ -870,6 +870,70 @@ static int flip_edge(cvt_dt *dt, const double *xy, cvt_idx t, int k)
     return 1;
 }
 
+/* Points on ten vertical lines (20000, seed 80) on their L-inf
+ * triangulation and on it with random edges flipped (a try for every
+ * edge and a third)
+ * (no Delaunay triangulation in either norm): the same cells, by area to
+ * 1e-12.  Each cell is a strip reaching halfway to the next lines, whose
+ * box holds hundreds of points of them: the scan of large boxes over the
+ * grid's boxes (scan_boxes), which the certificate's giving up on such
+ * ties sets up, is what finds the neighbours a flipped ring lost.  (On
+ * the triangulation itself the ring has them all, so a scan that dropped
+ * too much would not show there.) */
+static void test_cells_lines_flipped(void)
+{
+    const size_t n = 20000;
+    double *xy = malloc(2 * n * sizeof *xy);
+    cvt_rng r;
+    cvt_rng_seed(&r, 80);
+    for (size_t i = 0; i < n; i++) {
+        xy[2 * i] = 0.05 + 0.1 * (double)(cvt_rng_next(&r) % 10);
+        xy[2 * i + 1] = cvt_rng_uniform(&r);
+    }
+    cvt_domain dom;
+    cvt_domain_init(&dom, NULL);
+    CHECK_OK(cvt_domain_box(&dom, 0, 0, 1, 1));
+    cvt_dt dl, df;
+    cvt_cells cl, cf;
+    cvt_dt_init(&dl, CVT_NORM_LINF, NULL);
+    cvt_dt_init(&df, CVT_NORM_LINF, NULL);
+    cvt_cells_init(&cl, NULL);
+    cvt_cells_init(&cf, NULL);
+    CHECK_OK(cvt_dt_build(&dl, xy, n));
+    CHECK_OK(cvt_dt_build(&df, xy, n));
+    size_t flips = 0;
+    for (size_t k = 0; k < 2 * df.n_tri; k++)
+        flips += (size_t)flip_edge(&df, xy, (cvt_idx)(cvt_rng_next(&r) % df.n_tri),
+                                   (int)(cvt_rng_next(&r) % 3));
+    char why[256] = "";
+    CHECK_MSG(cvt_dt_check(&df, why, sizeof why) == CVT_OK, "flipped: %s", why);
+    CHECK_OK(cvt_cells_build(&dl, &dom, &cl));
+    CHECK_OK(cvt_cells_build(&df, &dom, &cf));
+    size_t differ = 0;
+    double sum = 0, comp = 0;
+    for (size_t i = 0; i < n; i++) {
+        size_t a0 = cl.start[i], an = cl.start[i + 1] - a0;
+        size_t b0 = cf.start[i], bn = cf.start[i + 1] - b0;
+        double aa = an ? cvt_clip_area(cl.vx + a0, cl.vy + a0, an) : 0.0;
+        double ab = bn ? cvt_clip_area(cf.vx + b0, cf.vy + b0, bn) : 0.0;
+        if (!(fabs(aa - ab) <= 1e-12) && differ++ < 3)
+            fprintf(stderr, "  cell %zu: area %.17g on the triangulation, %.17g flipped\n", i, aa,
+                    ab);
+        double y = ab - comp, t = sum + y;
+        comp = (t - sum) - y, sum = t;
+    }
+    fprintf(stderr, "  %zu edges flipped, %zu cells differ\n", flips, differ);
+    CHECK_MSG(flips > n / 4, "only %zu edges flipped", flips);
+    CHECK_MSG(differ == 0, "%zu cells differ on the flipped triangulation", differ);
+    CHECK_MSG(fabs(sum - 1.0) <= 1e-12, "the flipped cells' areas add up to %.17g", sum);
+    cvt_cells_free(&cl);
+    cvt_cells_free(&cf);
+    cvt_dt_free(&dl);
+    cvt_dt_free(&df);
+    cvt_domain_free(&dom);
+    free(xy);
+}
+
 /* cvt_dt_check_squares against the brute force on triangulations that are
  * not empty-square: a build of random points, then of integer points with
  * repeats (ties on the squares' sides), each with random edges flipped.
@@ -1413,6 +1477,7 @@ int main(void)
     RUN(test_dt_rebuild_empty_square);
     RUN(test_cells_any_triangulation);
     RUN(test_cells_lines);
+    RUN(test_cells_lines_flipped);
     RUN(test_cells_near_duplicates);
     RUN(test_certificate);
     RUN(test_certificate_one_flip);
