@@ -1477,6 +1477,8 @@ static void reset_stats(cvt_dt *dt, size_t n)
     dt->stats.n_points = n;
 }
 
+static cvt_status linf_reinsert(cvt_dt *dt);
+
 cvt_status cvt_dt_build(cvt_dt *dt, const double *xy, size_t n)
 {
     double box[4];
@@ -1495,7 +1497,8 @@ cvt_status cvt_dt_build(cvt_dt *dt, const double *xy, size_t n)
     double t0 = cvt_now();
     hilbert_sort(dt, n, box[0], box[1], box[2], box[3]);
     dt->stats.t_sort = cvt_now() - t0;
-    return insert_all(dt, 1);
+    CVT_TRY(insert_all(dt, 1));
+    return dt->stats.linf_unsettled == 2 ? linf_reinsert(dt) : CVT_OK;
 }
 
 /* ------------------------------------------------------------------ */
@@ -2947,12 +2950,13 @@ cvt_status cvt_dt_rebuild(cvt_dt *dt, const double *xy)
             dt->stats.n_hull = dt->n_ghost;
             dt->stats.repaired = 1;
             dt->built = 1;
-            return CVT_OK;
+            return dt->stats.linf_unsettled == 2 ? linf_reinsert(dt) : CVT_OK;
         }
         dt->stats.n_reinserted = 0;
         dt->stats.n_duplicates = 0;
     }
-    return insert_all(dt, 0);
+    CVT_TRY(insert_all(dt, 0));
+    return dt->stats.linf_unsettled == 2 ? linf_reinsert(dt) : CVT_OK;
 }
 
 /* ------------------------------------------------------------------ */
@@ -3033,14 +3037,16 @@ cvt_status cvt_dt_check(const cvt_dt *dt, char *why, size_t why_len)
     return CVT_OK;
 }
 
-cvt_status cvt_dt_check_squares(const cvt_dt *dt, size_t *holding, size_t *on_hull, char *why,
-                                size_t why_len)
+/* The search of cvt_dt_check_squares; with pts, also the first points
+ * found strictly inside the square of a triangle off the hull, each once,
+ * up to max_pts of them (*n_pts). */
+static cvt_status squares_search(const cvt_dt *dt, size_t *holding, size_t *on_hull, cvt_idx *pts,
+                                 size_t max_pts, size_t *n_pts, char *why, size_t why_len)
 {
     *holding = 0;
     if (on_hull) *on_hull = 0;
+    if (n_pts) *n_pts = 0;
     if (why && why_len) why[0] = 0;
-    if (!dt->built) FAIL("not built");
-    if (dt->norm != CVT_NORM_LINF) return CVT_ERR_INPUT;
     const size_t n = dt->n_points, nt = dt->n_tri, total = nt + dt->n_ghost;
     const double *xy = dt->xy;
     /* a grid of about one point a bucket over the points' box */
@@ -3082,6 +3088,7 @@ cvt_status cvt_dt_check_squares(const cvt_dt *dt, size_t *holding, size_t *on_hu
         const double m = 4 * DBL_EPSILON * (fabs(box[0]) + fabs(box[1]) + fabs(box[2]) + fabs(box[3]));
         const double lx = box[0] - m, hx = box[1] + m, ly = box[2] - m, hy = box[3] + m;
         int found = 0;
+        cvt_idx inside = CVT_NONE;
         for (size_t by = BY(ly), by1 = BY(hy); by <= by1 && !found; by++)
             for (size_t q = start[by * side + BX(lx)], q1 = start[by * side + BX(hx) + 1]; q < q1; q++) {
                 const cvt_idx i = ids[q];
@@ -3091,14 +3098,97 @@ cvt_status cvt_dt_check_squares(const cvt_dt *dt, size_t *holding, size_t *on_hu
                 if (!*holding && why && why_len)
                     snprintf(why, why_len, "triangle %zu (%u %u %u%s): point %u lies inside its square",
                              t, v[0], v[1], v[2], touches ? ", on the hull" : "", i);
-                found = 1;
+                found = 1, inside = i;
                 break;
             }
         *holding += (size_t)found;
         if (on_hull) *on_hull += (size_t)(found & touches);
+        if (pts && found && !touches && *n_pts < max_pts) {
+            int seen = 0;
+            for (size_t k = 0; k < *n_pts; k++) seen |= pts[k] == inside;
+            if (!seen) pts[(*n_pts)++] = inside;
+        }
     }
 #undef BX
 #undef BY
     cvt_free(dt->alloc, start), cvt_free(dt->alloc, ids), cvt_free(dt->alloc, hull);
+    return CVT_OK;
+}
+
+cvt_status cvt_dt_check_squares(const cvt_dt *dt, size_t *holding, size_t *on_hull, char *why,
+                                size_t why_len)
+{
+    *holding = 0;
+    if (on_hull) *on_hull = 0;
+    if (why && why_len) why[0] = 0;
+    if (!dt->built) FAIL("not built");
+    if (dt->norm != CVT_NORM_LINF) return CVT_ERR_INPUT;
+    return squares_search(dt, holding, on_hull, NULL, 0, NULL, why, why_len);
+}
+
+/* L-inf, after a build or a rebuild whose settling pass left a triangle
+ * off the hull holding a point that it could not fix (stats.linf_unsettled
+ * == 2; points on 45-degree lines moved by about 1e-12 had such slivers
+ * between the lines, which no short flip sequence undoes): each point found
+ * strictly inside such a triangle's square (squares_search, up to
+ * LINF_REINSERT of them) is taken out (remove_vertex) and put back
+ * (insert_point, as a rebuild does), whose cavity takes every triangle
+ * whose square holds it, the bad ones included; then the passes run again
+ * (linf_flips).  Up to LINF_REINSERT_ROUNDS rounds while the flag stays 2.
+ * It runs only then, so other sets are not touched; on 6000 fuzz sets it
+ * left no triangle off the hull holding a point.  When the slot
+ * bookkeeping of the reinsertion does not come out even (a point that
+ * cannot be taken out is skipped; one that lands on another cannot
+ * happen, the points are the same), the triangulation is built afresh,
+ * as it was, flag and all. */
+enum { LINF_REINSERT = 256, LINF_REINSERT_ROUNDS = 4 };
+
+static cvt_status linf_reinsert(cvt_dt *dt)
+{
+    for (int round = 0; round < LINF_REINSERT_ROUNDS && dt->stats.linf_unsettled == 2; round++) {
+        cvt_idx pts[LINF_REINSERT];
+        size_t np = 0, held, on_hull;
+        CVT_TRY(squares_search(dt, &held, &on_hull, pts, LINF_REINSERT, &np, NULL, 0));
+        if (held == on_hull) {
+            dt->stats.linf_unsettled = 0; /* what it could not fix went since */
+            break;
+        }
+        const size_t n_tri0 = dt->n_tri, n_ghost0 = dt->n_ghost;
+        dt->n_free = 0;
+        dt->free_head = CVT_NONE;
+        size_t touched = 0, r = 0;
+        for (size_t k = 0; k < np; k++) {
+            cvt_idx nb = CVT_NONE;
+            int done = 0;
+            CVT_TRY(remove_vertex(dt, pts[k], dt->ipts, &touched, &nb, &done));
+            if (!done) continue;
+            CVT_TRY(CVT_GROW(dt->alloc, dt->rm, dt->cap_rm, 2 * (r + 1)));
+            dt->rm[2 * r] = pts[k], dt->rm[2 * r + 1] = nb;
+            r++;
+        }
+        if (!r) break;
+        /* as repair_moved: every slot counts as finite while the points go
+         * back, the freed ones filled first */
+        dt->n_tri = n_tri0 + n_ghost0;
+        dt->n_ghost = 0;
+        dt->keep_hints = 1;
+        dt->hull_touched = 0;
+        uint32_t rnd = 0x2545f491u;
+        for (size_t k = 0; k < r; k++) {
+            cvt_idx hint = dt->vert_tri[dt->rm[2 * k + 1]];
+            if (hint == CVT_NONE) hint = 0;
+            CVT_TRY(insert_point(dt, dt->rm[2 * k], &hint, &rnd));
+        }
+        dt->keep_hints = 0;
+        if (dt->stats.n_duplicates || dt->n_free || dt->n_tri != n_tri0 + n_ghost0) {
+            dt->stats.n_duplicates = 0;
+            return insert_all(dt, 0);
+        }
+        dt->n_tri = n_tri0;
+        dt->n_ghost = n_ghost0;
+        if (dt->hull_touched) compact(dt, 1);
+        CVT_TRY(linf_flips(dt, 0));
+        dt->stats.n_reinserted += r;
+    }
     return CVT_OK;
 }

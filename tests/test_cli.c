@@ -136,8 +136,9 @@ static void put_gridlines(const char *name)
 }
 
 /* Points on the two diagonals moved by up to 5e-13, the set of
- * test_dt_linf_stress.c's test_diagonals with seed 185, whose L-inf build
- * keeps triangles holding a point that the settling pass could not fix. */
+ * test_dt_linf_stress.c's test_diagonals with seed 185, where the settling
+ * pass leaves triangles holding a point that only putting points back in
+ * fixes. */
 static void put_diagonals(const char *name)
 {
     const int seed = 185;
@@ -156,8 +157,8 @@ static void put_diagonals(const char *name)
 }
 
 /* The L-inf settling pass stopped by its bounds says so, and --check then
- * fails; with the default bounds neither.  A triangle it could not fix is
- * said too. */
+ * fails; with the default bounds neither, on the hardest stress set and
+ * on near-diagonal points. */
 static void test_linf_effort(void)
 {
     put_gridlines("lines.xy");
@@ -173,9 +174,10 @@ static void test_linf_effort(void)
                 "triangulate --norm linf --linf-effort 0 lines.xy");
     EXPECT_FAIL(1, "--linf-effort", "triangulate --norm linf --linf-effort lots lines.xy");
     put_diagonals("diag.xy");
-    CHECK(run("triangulate --norm linf -o diag.tri diag.xy") == 0 && exists("diag.tri"));
-    CHECK_MSG(strstr(err_text, "left a triangle whose square holds a point") != NULL, "%s", err_text);
-    EXPECT_FAIL(2, "squares hold a point", "triangulate --norm linf --check diag.xy");
+    CHECK(run("triangulate --norm linf --check --stats -o diag.tri diag.xy") == 0 && exists("diag.tri"));
+    CHECK_MSG(strstr(err_text, "warning") == NULL && strstr(err_text, "every square is empty") &&
+                  strstr(err_text, "settling: done"),
+              "%s", err_text);
 }
 
 static void test_bad_points(void)

@@ -372,15 +372,16 @@ static void test_gridlines_hull(void)
  * up to 5e-13: near-ties (|dx| against |dy|) everywhere, and long
  * slivers across the empty triangles between the diagonals and the hull.
  * A fuzz of 300 such sets found 5 that kept triangles holding a point,
- * 25 in all, none said so; the flipped triangles had not been searched
- * (cvt_dt.c, linf_settle's second look).  Now 3 triangles stay, in 2 of
- * these sets, and the build says so; none of the others must keep one
- * and be silent.  (A triangle touching the hull is left out here: it may
- * be unavoidable, cvt_dt_check_squares.) */
+ * 25 in all, and none said so: the flipped triangles had not been
+ * searched (cvt_dt.c, linf_settle's second look), and then 3 stayed that
+ * no move could fix, until the points inside them were taken out and put
+ * back (linf_reinsert).  Now none off the hull must hold a point, and no
+ * build may end unsettled.  (A triangle touching the hull is left out
+ * here: it may be unavoidable, cvt_dt_check_squares.) */
 static void test_diagonals(void)
 {
     const int seeds[] = {17, 80, 185, 200, 205, 3, 31, 99};
-    size_t kept = 0, said = 0;
+    size_t kept = 0, said = 0, reinserted = 0;
     for (size_t k = 0; k < sizeof seeds / sizeof *seeds; k++) {
         const int seed = seeds[k];
         size_t n = 1000 + (size_t)(seed * 37 % 3000);
@@ -402,16 +403,16 @@ static void test_diagonals(void)
         size_t held = 0, on_hull = 0, bad = holding(&dt, name, xy, n);
         CHECK_OK(cvt_dt_check_squares(&dt, &held, &on_hull, why, sizeof why));
         CHECK_MSG(held == bad, "%s: the check finds %zu, the brute force %zu", name, held, bad);
-        CHECK_MSG(held == on_hull || dt.stats.linf_unsettled, "%s: %zu triangles off the hull "
-                  "hold a point and the build does not say so", name, held - on_hull);
-        /* these sets are far from the bounds: what stays is what no move fixed */
-        CHECK_MSG(dt.stats.linf_unsettled != 1, "%s: stopped on a bound", name);
+        CHECK_MSG(held == on_hull && !dt.stats.linf_unsettled, "%s: %zu triangles off the hull "
+                  "hold a point (the build says %d)", name, held - on_hull, dt.stats.linf_unsettled);
         kept += held - on_hull, said += dt.stats.linf_unsettled != 0;
+        reinserted += dt.stats.n_reinserted;
         cvt_dt_free(&dt);
         free(xy);
     }
-    fprintf(stderr, "  %zu triangles off the hull hold a point; %zu builds say they stopped short\n",
-            kept, said);
+    fprintf(stderr, "  %zu triangles off the hull hold a point; %zu builds say they stopped "
+            "short; %zu points taken out and put back\n", kept, said, reinserted);
+    CHECK_MSG(reinserted > 0, "no point was put back: the sets no longer test linf_reinsert");
 }
 
 static void test_ten_lines(void) { ten_lines(50000, 1); }
