@@ -54,9 +54,11 @@ typedef struct cvt_dt_stats {
      * triangles, which cvt_dt_check_squares finds.  0 when no pass
      * left one it knows of; that is no proof either (a triangle no pass
      * flagged is never searched), and the exact answer is again
-     * cvt_dt_check_squares'.  No tested set has come near the bounds; the
-     * sets that keep such triangles (points on 45-degree lines moved by
-     * about 1e-12, tests/test_dt_linf_stress.c) all say so. */
+     * cvt_dt_check_squares'.  Before it says 2, the build has taken the
+     * points inside such triangles out and put them back (cvt_dt.c,
+     * linf_reinsert).  No tested set has come near the bounds, and none
+     * ends with 2 (points on 45-degree lines moved by about 1e-12 needed
+     * the reinsertion, tests/test_dt_linf_stress.c). */
     int linf_unsettled;
     cvt_pred_counts pred;
 } cvt_dt_stats;
